@@ -1,0 +1,245 @@
+r"""The three-link planar body: parameters, presets and body files.
+
+This is the bottom of the package: nothing here imports any other module of
+somersault except the error types.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from .errors import BodyFileError, InvalidInputError
+
+__all__ = ["Body", "MassCoefficients", "PRESETS"]
+
+
+@dataclass(frozen=True)
+class MassCoefficients:
+    """The constants k1 … k8 of Appendix I, with m0 and Ja (kg, kg·m², kg²·m²).
+
+    ``a = k1 + k2 + k3 + 2 k6 cos ψ1 + 2 k7 cos ψ2 + 2 k8 cos(ψ1 − ψ2)``,
+    ``b = k4 + k6 cos ψ1 + k8 cos(ψ1 − ψ2)``,
+    ``c = k5 + k7 cos ψ2 + k8 cos(ψ1 − ψ2)``  (Appendix I, ERRATA §1).
+    """
+
+    k1: float
+    k2: float
+    k3: float
+    k4: float
+    k5: float
+    k6: float
+    k7: float
+    k8: float
+    m0: float
+    Ja: float
+
+    @cached_property
+    def matrix(self) -> np.ndarray:
+        """a, b, c as rows over the basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)), shape (3, 4), read-only."""
+        matrix = np.array([
+            [self.k1 + self.k2 + self.k3, 2.0 * self.k6, 2.0 * self.k7, 2.0 * self.k8],
+            [self.k4, self.k6, 0.0, self.k8],
+            [self.k5, 0.0, self.k7, self.k8],
+        ])
+        matrix.flags.writeable = False
+        return matrix
+
+
+@dataclass(frozen=True)
+class Body:
+    r"""A planar body of three rigid links: body (trunk), arm and leg.
+
+    All quantities are SI: masses in kg, lengths in m, moments of inertia in
+    kg·m² about each segment's own centre of gravity (CG).
+
+    Parameters
+    ----------
+    M, m1, m2 : float
+        Masses of the body, the arm and the leg (kg), finite and > 0.
+    l1, l2 : float
+        Distance from the arm joint (shoulder) to the arm's CG and from the leg
+        joint (hip) to the leg's CG (m), finite and > 0.
+    r : float
+        Distance from the body's CG to each joint along the body axis (m),
+        finite and > 0.
+    J, J1, J2 : float
+        Moments of inertia of the body, the arm and the leg about their own
+        CGs (kg·m²), finite and >= 0.
+
+    Notes
+    -----
+    Geometry and sign conventions (ERRATA §1), drawn for ψ1 = ψ2 = 0 and
+    θ = π/2, the stretched posture with the arm overhead::
+
+                 o   arm CG (m1, J1)    r·e(θ) + l1·e(θ − ψ1)
+                 |   l1
+                 *   shoulder (arm joint)   +r·e(θ)
+                 |   r
+                 O   body CG (M, J), the origin of the body's geometry;
+                 |        the body axis e(θ) points up the page
+                 |   r
+                 *   hip (leg joint)   −r·e(θ)
+                 |   l2
+                 o   leg CG (m2, J2)    −r·e(θ) − l2·e(θ − ψ2)
+
+    * ``e(a) = (cos a, sin a)``; θ is the body's absolute angle from the
+      horizontal, counter-clockwise positive (rad).
+    * ψ1, ψ2 are the joint angles of arm and leg relative to the body; the
+      limbs' absolute angles are θ − ψ1 and θ − ψ2, so a positive joint rate
+      turns the limb clockwise relative to the body.
+    * State ``x = (ψ1, ψ2, θ)`` (rad), input ``u = (ψ̇1, ψ̇2)`` (rad/s).
+    * The angular momentum ``P0`` about the system's CG is counter-clockwise
+      positive (kg·m²/s); ``P0 > 0`` turns the body towards larger θ.
+    """
+
+    M: float
+    m1: float
+    m2: float
+    l1: float
+    l2: float
+    r: float
+    J: float
+    J1: float = 0.0
+    J2: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("M", "m1", "m2", "l1", "l2", "r", "J", "J1", "J2"):
+            raw = getattr(self, name)
+            try:
+                if isinstance(raw, bool):
+                    raise TypeError
+                value = float(raw)
+            except (TypeError, ValueError):
+                raise InvalidInputError(name, raw, "must be a real number") from None
+            if not math.isfinite(value):
+                raise InvalidInputError(name, raw, "must be finite")
+            if name.startswith("J"):
+                if value < 0.0:
+                    raise InvalidInputError(name, raw, "must be >= 0 (kg·m²)")
+            elif value <= 0.0:
+                unit = "kg" if name[0] in "Mm" else "m"
+                raise InvalidInputError(name, raw, f"must be > 0 ({unit})")
+            object.__setattr__(self, name, value)
+        if self.J == self.J1 == self.J2 == 0.0 and self.l1 == self.r == self.l2:
+            # All three CGs coincide at ψ = (π, π): the inertia about the
+            # system's CG vanishes and eq. (2) divides by zero.
+            raise InvalidInputError(
+                "J", self.J,
+                "must be > 0 when l1 == l2 == r (with J1 = J2 = 0 the three CGs "
+                "coincide at psi = (pi, pi) and the inertia vanishes)",
+            )
+
+    # -- derived constants --------------------------------------------------
+
+    @cached_property
+    def coefficients(self) -> MassCoefficients:
+        """k1 … k8, m0 and Ja of Appendix I."""
+        M, m1, m2, l1, l2, r = self.M, self.m1, self.m2, self.l1, self.l2, self.r
+        return MassCoefficients(
+            k1=m1 * M * (l1 * l1 + r * r),
+            k2=m1 * m2 * (l1 * l1 + l2 * l2 + 4.0 * r * r),
+            k3=m2 * M * (l2 * l2 + r * r),
+            k4=m1 * (M + m2) * l1 * l1,
+            k5=m2 * (M + m1) * l2 * l2,
+            k6=m1 * l1 * r * (M + 2.0 * m2),
+            k7=m2 * l2 * r * (M + 2.0 * m1),
+            k8=m1 * m2 * l1 * l2,
+            m0=M + m1 + m2,
+            Ja=self.J + self.J1 + self.J2,
+        )
+
+    @cached_property
+    def inertia_range(self) -> tuple[float, float]:
+        """Smallest and largest moment of inertia about the system CG over all postures (kg·m²).
+
+        See :func:`somersault.dynamics.inertia_bounds`; computed once per body.
+        """
+        from .dynamics import inertia_bounds  # the model's functions build on this class
+
+        return inertia_bounds(self)
+
+    @property
+    def total_mass(self) -> float:
+        """m0 = M + m1 + m2 (kg)."""
+        return self.M + self.m1 + self.m2
+
+    # -- presets and files ----------------------------------------------------
+
+    @classmethod
+    def nam2003(cls) -> "Body":
+        """The diver of Nam & So (2003), section 5.
+
+        M = 40 kg, m1 = 10 kg, m2 = 15 kg, l1 = 0.6 m, l2 = 0.9 m, r = 0.15 m as
+        printed. The paper gives no moments of inertia: J1 = J2 = 0 and
+        J = 1.054 kg·m² is *fitted*, not the paper's value (ERRATA §5). Any J
+        in [1.0537, 1.0545] kg·m² reproduces the printed switching times
+        t1 = 0.0625 s, t2 = 0.9628 s, T = 1.9256 s to four digits; ERRATA §5
+        gives the wider [1.0533, 1.0549], at whose ends T rounds to 1.9255 and
+        1.9257 (docs/paper-notes.md).
+        """
+        return cls(M=40.0, m1=10.0, m2=15.0, l1=0.6, l2=0.9, r=0.15,
+                   J=1.054, J1=0.0, J2=0.0)
+
+    @classmethod
+    def from_spec(cls, spec: str | Path) -> "Body":
+        """A preset's name (see :data:`PRESETS`) or the path of a TOML body file."""
+        if isinstance(spec, str) and spec in PRESETS:
+            return PRESETS[spec]()
+        path = Path(spec)
+        if path.suffix.lower() == ".toml" or path.exists() or len(path.parts) > 1:
+            return cls.from_toml(path)
+        raise InvalidInputError(
+            "body", spec, f"must be one of the presets {sorted(PRESETS)} or a TOML file"
+        )
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Body":
+        """Read a body from a TOML file with exactly the keys of this class.
+
+        Parameters
+        ----------
+        path : str or Path
+            File with the nine keys ``M, m1, m2, l1, l2, r, J, J1, J2`` (SI
+            units) at its top level, each a number.
+
+        Raises
+        ------
+        BodyFileError
+            The file is missing or unreadable, is not valid TOML, or has
+            unknown or missing keys, or a value that is not a number.
+        InvalidInputError
+            A value is out of range (see :class:`Body`).
+        """
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise BodyFileError(path, "no such file") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise BodyFileError(path, f"cannot be read ({error})") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise BodyFileError(path, f"is not valid TOML ({error})") from None
+        expected = [f.name for f in fields(cls)]
+        unknown = sorted(set(data) - set(expected))
+        missing = [name for name in expected if name not in data]
+        if unknown:
+            raise BodyFileError(path, f"unknown key(s) {unknown}; allowed keys are {expected}")
+        if missing:
+            raise BodyFileError(path, f"missing key(s) {missing}; a body needs all of {expected}")
+        for name in expected:
+            value = data[name]
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise BodyFileError(path, f"key {name} must be a number, got {value!r}")
+        return cls(**{name: float(data[name]) for name in expected})
+
+
+PRESETS = {"nam2003": Body.nam2003}
+"""Named bodies: preset name → factory returning a :class:`Body`."""

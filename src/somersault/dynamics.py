@@ -1,0 +1,166 @@
+r"""Equations of motion of the free-flying three-link body, eqs. (1)–(3).
+
+Conservation of the angular momentum ``P0`` about the system's CG (eq. 1,
+Appendix I) makes the body angle a function of the shape and its rates:
+
+.. math::
+
+    \dot\theta = \frac{m_0 P_0 + (m_0 J_1 + b)\,\dot\psi_1 + (m_0 J_2 + c)\,\dot\psi_2}
+                      {m_0 J_a + a}
+               = \gamma_1(\psi) + \gamma_2(\psi)\,\dot\psi_1 + \gamma_3(\psi)\,\dot\psi_2
+
+This is eq. (2) with the factor m0 on J1 and J2 that the paper drops (ERRATA
+§2). Every function broadcasts over leading axes: ``x`` has shape ``(..., 3)``,
+``u`` shape ``(..., 2)``, angles any common shape.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize
+
+from .body import Body
+
+__all__ = [
+    "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map", "body_rate", "rhs",
+    "momentum_from_rates", "inertia_bounds",
+]
+
+
+def inertia_matrix(body: Body) -> NDArray:
+    """a, b, c of Appendix I as rows over the basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)).
+
+    Returns
+    -------
+    ndarray, shape (3, 4), read-only
+        ``a = k1+k2+k3 + 2k6 cos ψ1 + 2k7 cos ψ2 + 2k8 cos(ψ1−ψ2)``,
+        ``b = k4 + k6 cos ψ1 + k8 cos(ψ1−ψ2)``,
+        ``c = k5 + k7 cos ψ2 + k8 cos(ψ1−ψ2)`` (kg²·m²), as
+        :attr:`somersault.body.MassCoefficients.matrix`.
+    """
+    return body.coefficients.matrix
+
+
+def trig_basis(psi1: ArrayLike, psi2: ArrayLike) -> NDArray:
+    """(1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) along a new last axis, shape (..., 4)."""
+    psi1, psi2 = np.broadcast_arrays(np.asarray(psi1, dtype=float),
+                                     np.asarray(psi2, dtype=float))
+    return np.stack([np.ones_like(psi1), np.cos(psi1), np.cos(psi2), np.cos(psi1 - psi2)],
+                    axis=-1)
+
+
+def inertia_terms(body: Body, psi1: ArrayLike, psi2: ArrayLike):
+    """The shape-dependent terms a, b, c of Appendix I (kg²·m²).
+
+    Parameters
+    ----------
+    body : Body
+    psi1, psi2 : array_like
+        Joint angles (rad), broadcast together.
+
+    Returns
+    -------
+    a, b, c : ndarray
+        See :func:`inertia_matrix`.
+    """
+    terms = trig_basis(psi1, psi2) @ inertia_matrix(body).T
+    return terms[..., 0], terms[..., 1], terms[..., 2]
+
+
+def momentum_map(body: Body, psi1: ArrayLike, psi2: ArrayLike, momentum: float):
+    """The coefficients γ1, γ2, γ3 of eq. (2), with the m0 correction (ERRATA §2).
+
+    Parameters
+    ----------
+    body : Body
+    psi1, psi2 : array_like
+        Joint angles (rad).
+    momentum : float
+        Angular momentum P0 about the system's CG (kg·m²/s).
+
+    Returns
+    -------
+    gamma1 : ndarray
+        Drift rate of the body angle, ``m0 P0 / (m0 Ja + a)`` (rad/s).
+    gamma2, gamma3 : ndarray
+        Reaction of the body angle to ψ̇1 and ψ̇2, ``(m0 Ji + b|c) / (m0 Ja + a)``
+        (dimensionless).
+    """
+    k = body.coefficients
+    a, b, c = inertia_terms(body, psi1, psi2)
+    denominator = k.m0 * k.Ja + a
+    gamma1 = (k.m0 * momentum) / denominator
+    gamma2 = (k.m0 * body.J1 + b) / denominator
+    gamma3 = (k.m0 * body.J2 + c) / denominator
+    return gamma1, gamma2, gamma3
+
+
+def body_rate(body: Body, x: ArrayLike, u: ArrayLike, momentum: float) -> NDArray:
+    """θ̇ from eq. (2) for states ``x`` (..., 3) and inputs ``u`` (..., 2), in rad/s."""
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    gamma1, gamma2, gamma3 = momentum_map(body, x[..., 0], x[..., 1], momentum)
+    return gamma1 + gamma2 * u[..., 0] + gamma3 * u[..., 1]
+
+
+def rhs(body: Body, x: ArrayLike, u: ArrayLike, momentum: float) -> NDArray:
+    """The right-hand side of eq. (3): ``ẋ = (u1, u2, γ1 + γ2 u1 + γ3 u2)``.
+
+    Parameters
+    ----------
+    body : Body
+    x : array_like, shape (..., 3)
+        States (ψ1, ψ2, θ) in rad.
+    u : array_like, shape (..., 2)
+        Joint rates (ψ̇1, ψ̇2) in rad/s; broadcast against ``x[..., :2]``.
+    momentum : float
+        P0 (kg·m²/s).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ẋ in rad/s.
+    """
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    theta_dot = body_rate(body, x, u, momentum)
+    u_full = np.broadcast_to(u, theta_dot.shape + (2,))
+    return np.concatenate([u_full, theta_dot[..., None]], axis=-1)
+
+
+def momentum_from_rates(body: Body, x: ArrayLike, x_dot: ArrayLike) -> NDArray:
+    """P0 from eq. (1)/(A.1) (with ERRATA §2) for states and their rates.
+
+    ``P0 = (Ja + a/m0) θ̇ − (J1 + b/m0) ψ̇1 − (J2 + c/m0) ψ̇2`` in kg·m²/s.
+    """
+    x = np.asarray(x, dtype=float)
+    x_dot = np.asarray(x_dot, dtype=float)
+    k = body.coefficients
+    a, b, c = inertia_terms(body, x[..., 0], x[..., 1])
+    return ((k.Ja + a / k.m0) * x_dot[..., 2]
+            - (body.J1 + b / k.m0) * x_dot[..., 0]
+            - (body.J2 + c / k.m0) * x_dot[..., 1])
+
+
+def inertia_bounds(body: Body) -> tuple[float, float]:
+    """Smallest and largest moment of inertia about the system CG over all postures (kg·m²).
+
+    The total inertia is ``(m0 Ja + a(ψ)) / m0``. Its maximum is at ψ = (0, 0)
+    (all k are positive); its minimum is found on a grid over the torus and
+    polished with a local minimiser. The ratio of the two tells how close the
+    integrand of eq. (2) comes to a pole, which sets the quadrature's panel
+    width in :func:`somersault.quadrature.body_rotation`. Cached per body as
+    :attr:`Body.inertia_range`.
+    """
+    k = body.coefficients
+    grid = np.linspace(-np.pi, np.pi, 73)
+    psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
+    a, _, _ = inertia_terms(body, psi1, psi2)
+    index = np.unravel_index(np.argmin(a), a.shape)
+    start = np.array([psi1[index], psi2[index]])
+    polished = minimize(lambda psi: float(inertia_terms(body, psi[0], psi[1])[0]), start,
+                        method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
+    a_min = min(float(a[index]), float(polished.fun))
+    a_max = k.k1 + k.k2 + k.k3 + 2.0 * (k.k6 + k.k7 + k.k8)
+    return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + a_max) / k.m0)

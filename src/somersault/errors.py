@@ -1,0 +1,55 @@
+"""Exceptions raised by somersault.
+
+Every error a user can cause is a subclass of :class:`SomersaultError`, so a
+caller (the command line among them) can catch them all in one place and show
+the message, which always names the offending field and its value.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "SomersaultError",
+    "InvalidInputError",
+    "BodyFileError",
+    "UnreachableTargetError",
+    "NoDriftError",
+]
+
+
+class SomersaultError(Exception):
+    """Base class of every error somersault raises on purpose."""
+
+
+class InvalidInputError(SomersaultError, ValueError):
+    """An argument is out of its domain (wrong sign, not finite, wrong length).
+
+    Attributes
+    ----------
+    field : str
+        Name of the argument or parameter, as the API spells it.
+    value : object
+        The offending value.
+    """
+
+    def __init__(self, field: str, value: object, requirement: str):
+        self.field = field
+        self.value = value
+        self.requirement = requirement
+        super().__init__(f"{field} {requirement}, got {value!r}")
+
+
+class BodyFileError(SomersaultError, ValueError):
+    """A body description file is missing, malformed or has the wrong keys."""
+
+    def __init__(self, path: object, problem: str):
+        self.path = path
+        self.problem = problem
+        super().__init__(f"body file {str(path)!r}: {problem}")
+
+
+class UnreachableTargetError(SomersaultError, ValueError):
+    """The planning method cannot bring the body to the requested target."""
+
+
+class NoDriftError(UnreachableTargetError):
+    """The angular momentum is zero, so a drift-driven planner cannot turn the body."""

@@ -1,0 +1,132 @@
+"""The Body dataclass: validation, the nam2003 preset, body files."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from somersault import Body, BodyFileError, InvalidInputError
+
+VALID = dict(M=40.0, m1=10.0, m2=15.0, l1=0.6, l2=0.9, r=0.15, J=1.054, J1=0.0, J2=0.0)
+
+
+def test_nam2003_preset_has_the_papers_values_and_the_fitted_inertia():
+    body = Body.nam2003()
+    assert (body.M, body.m1, body.m2, body.l1, body.l2, body.r) == (40, 10, 15, 0.6, 0.9, 0.15)
+    assert (body.J, body.J1, body.J2) == (1.054, 0.0, 0.0)
+    assert "fitted" in Body.nam2003.__doc__
+
+
+def test_body_is_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        Body.nam2003().M = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("name", ["M", "m1", "m2", "l1", "l2", "r"])
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf, -math.inf])
+def test_masses_and_lengths_must_be_finite_and_positive(name, value):
+    with pytest.raises(InvalidInputError) as info:
+        Body(**{**VALID, name: value})
+    assert info.value.field == name
+    assert name in str(info.value) and repr(value) in str(info.value)
+
+
+@pytest.mark.parametrize("name", ["J", "J1", "J2"])
+@pytest.mark.parametrize("value", [-1e-9, -2.0, math.nan, math.inf])
+def test_inertias_must_be_finite_and_non_negative(name, value):
+    with pytest.raises(InvalidInputError) as info:
+        Body(**{**VALID, name: value})
+    assert info.value.field == name
+    assert repr(value) in str(info.value)
+
+
+@pytest.mark.parametrize("value", ["heavy", None, True, [1.0]])
+def test_non_numbers_are_refused(value):
+    with pytest.raises(InvalidInputError, match="M must be a real number"):
+        Body(**{**VALID, "M": value})
+
+
+def test_integers_are_stored_as_floats():
+    body = Body(**{**VALID, "M": 40})
+    assert isinstance(body.M, float)
+
+
+def test_zero_inertias_are_allowed():
+    Body(**{**VALID, "J": 0.0})
+
+
+def test_the_one_body_whose_inertia_can_vanish_is_refused():
+    with pytest.raises(InvalidInputError, match="coincide"):
+        Body(M=1, m1=1, m2=1, l1=0.2, l2=0.2, r=0.2, J=0.0, J1=0.0, J2=0.0)
+
+
+def test_coefficients_follow_appendix_one():
+    k = Body.nam2003().coefficients
+    M, m1, m2, l1, l2, r = 40.0, 10.0, 15.0, 0.6, 0.9, 0.15
+    assert k.k1 + k.k2 + k.k3 == pytest.approx(
+        m1 * M * (l1**2 + r**2) + m1 * m2 * (l1**2 + l2**2 + 4 * r**2) + m2 * M * (l2**2 + r**2))
+    assert k.k4 == pytest.approx(m1 * (M + m2) * l1**2)
+    assert k.k5 == pytest.approx(m2 * (M + m1) * l2**2)
+    assert k.k6 == pytest.approx(m1 * l1 * r * (M + 2 * m2))
+    assert k.k7 == pytest.approx(m2 * l2 * r * (M + 2 * m1))
+    assert k.k8 == pytest.approx(m1 * m2 * l1 * l2)
+    assert k.m0 == 65.0 and k.Ja == 1.054
+
+
+# -- body files -----------------------------------------------------------------
+
+
+def write(tmp_path, text: str):
+    path = tmp_path / "body.toml"
+    path.write_text(text)
+    return path
+
+
+def toml_of(values: dict) -> str:
+    return "".join(f"{key} = {value!r}\n" for key, value in values.items())
+
+
+def test_a_toml_file_with_the_nine_keys_is_read(tmp_path):
+    body = Body.from_toml(write(tmp_path, toml_of(VALID)))
+    assert body == Body(**VALID)
+    assert Body.from_spec(str(tmp_path / "body.toml")) == body
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(BodyFileError, match="no such file"):
+        Body.from_toml(tmp_path / "absent.toml")
+
+
+def test_malformed_file(tmp_path):
+    with pytest.raises(BodyFileError, match="not valid TOML"):
+        Body.from_toml(write(tmp_path, "M = = 3\n"))
+
+
+def test_unknown_key(tmp_path):
+    with pytest.raises(BodyFileError, match=r"unknown key\(s\) \['mass'\]"):
+        Body.from_toml(write(tmp_path, toml_of({**VALID, "mass": 3.0})))
+
+
+def test_missing_key(tmp_path):
+    values = dict(VALID)
+    del values["J2"]
+    with pytest.raises(BodyFileError, match=r"missing key\(s\) \['J2'\]"):
+        Body.from_toml(write(tmp_path, toml_of(values)))
+
+
+def test_non_numeric_value_in_file(tmp_path):
+    with pytest.raises(BodyFileError, match="key M must be a number, got 'forty'"):
+        Body.from_toml(write(tmp_path, toml_of({**VALID, "M": "forty"})))
+
+
+def test_out_of_range_value_in_file_names_the_field(tmp_path):
+    with pytest.raises(InvalidInputError, match="l1 must be > 0"):
+        Body.from_toml(write(tmp_path, toml_of({**VALID, "l1": -0.6})))
+
+
+def test_spec_is_a_preset_or_a_file():
+    assert Body.from_spec("nam2003") == Body.nam2003()
+    with pytest.raises(InvalidInputError, match="presets"):
+        Body.from_spec("acrobat")

@@ -1,0 +1,181 @@
+"""The momentum map of eq. (2) against the geometry, symbolically and numerically."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given
+from scipy.optimize import minimize
+from hypothesis import strategies as st
+
+from somersault import Body, simulate
+from somersault.dynamics import (
+    body_rate,
+    inertia_bounds,
+    inertia_terms,
+    momentum_from_rates,
+    momentum_map,
+    rhs,
+)
+from somersault.kinematics import angular_momentum, segment_positions, segment_velocities
+
+from .strategies import bodies
+
+NAMES = "M m1 m2 l1 l2 r J J1 J2"
+
+
+@pytest.fixture(scope="module")
+def symbolic():
+    """Angular momentum about the system CG derived from the geometry of ERRATA §1."""
+    t = sp.symbols("t")
+    M, m1, m2, l1, l2, r, J, J1, J2 = sp.symbols(NAMES, positive=True)
+    psi1, psi2, theta = (sp.Function(n)(t) for n in ("psi1", "psi2", "theta"))
+
+    def e(angle):
+        return sp.Matrix([sp.cos(angle), sp.sin(angle)])
+
+    points = {
+        "body": sp.Matrix([0, 0]),
+        "arm": r * e(theta) + l1 * e(theta - psi1),
+        "leg": -r * e(theta) - l2 * e(theta - psi2),
+    }
+    masses = {"body": M, "arm": m1, "leg": m2}
+    m0 = M + m1 + m2
+    cg = sum((masses[k] * points[k] for k in points), sp.zeros(2, 1)) / m0
+    momentum = J * theta.diff(t) + J1 * (theta - psi1).diff(t) + J2 * (theta - psi2).diff(t)
+    for key, point in points.items():
+        relative = point - cg
+        velocity = relative.diff(t)
+        momentum += masses[key] * (relative[0] * velocity[1] - relative[1] * velocity[0])
+    rates = sp.symbols("psi1dot psi2dot thetadot")
+    angles = sp.symbols("p1 p2 th")
+    replace = {psi1.diff(t): rates[0], psi2.diff(t): rates[1], theta.diff(t): rates[2]}
+    momentum = momentum.subs(replace).subs({psi1: angles[0], psi2: angles[1], theta: angles[2]})
+    symbols = (M, m1, m2, l1, l2, r, J, J1, J2)
+    numeric = sp.lambdify((*symbols, *angles, *rates), momentum, "numpy")
+    return dict(symbols=symbols, angles=angles, rates=rates, momentum=momentum, numeric=numeric)
+
+
+def appendix_momentum(symbols, angles, rates):
+    """Eq. (A.1) with k1 … k8 as printed in Appendix I."""
+    M, m1, m2, l1, l2, r, J, J1, J2 = symbols
+    p1, p2, _ = angles
+    m0 = M + m1 + m2
+    Ja = J + J1 + J2
+    k123 = m1 * M * (l1**2 + r**2) + m1 * m2 * (l1**2 + l2**2 + 4 * r**2) + m2 * M * (l2**2 + r**2)
+    k4, k5 = m1 * (M + m2) * l1**2, m2 * (M + m1) * l2**2
+    k6, k7, k8 = m1 * l1 * r * (M + 2 * m2), m2 * l2 * r * (M + 2 * m1), m1 * m2 * l1 * l2
+    a = k123 + 2 * k6 * sp.cos(p1) + 2 * k7 * sp.cos(p2) + 2 * k8 * sp.cos(p1 - p2)
+    b = k4 + k6 * sp.cos(p1) + k8 * sp.cos(p1 - p2)
+    c = k5 + k7 * sp.cos(p2) + k8 * sp.cos(p1 - p2)
+    return (Ja + a / m0) * rates[2] - (J1 + b / m0) * rates[0] - (J2 + c / m0) * rates[1]
+
+
+def test_appendix_one_is_the_angular_momentum_of_the_geometry(symbolic):
+    closed_form = appendix_momentum(symbolic["symbols"], symbolic["angles"], symbolic["rates"])
+    difference = sp.expand(sp.expand_trig(symbolic["momentum"] - closed_form))
+    assert sp.simplify(difference) == 0
+
+
+@given(body=bodies(), data=st.data())
+def test_package_momentum_map_equals_the_symbolic_geometry(symbolic, body, data):
+    geometric = symbolic["numeric"]
+    x = np.array(data.draw(st.lists(st.floats(-7, 7), min_size=3, max_size=3)))
+    u = np.array(data.draw(st.lists(st.floats(-10, 10), min_size=2, max_size=2)))
+    momentum = data.draw(st.floats(-200, 200))
+    x_dot = np.array([u[0], u[1], body_rate(body, x, u, momentum)])
+    params = [getattr(body, name) for name in NAMES.split()]
+    expected = geometric(*params, *x, *x_dot)
+    assert expected == pytest.approx(momentum, rel=1e-12, abs=1e-9)
+    assert momentum_from_rates(body, x, x_dot) == pytest.approx(momentum, rel=1e-12, abs=1e-9)
+    assert angular_momentum(body, x, x_dot) == pytest.approx(momentum, rel=1e-12, abs=1e-9)
+
+
+def test_functions_are_vectorised(nam2003):
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-3, 3, (7, 3))
+    u = rng.uniform(-4, 4, (7, 2))
+    x_dot = rhs(nam2003, x, u, 70.0)
+    assert x_dot.shape == (7, 3)
+    np.testing.assert_array_equal(x_dot[:, :2], u)
+    for i in range(7):
+        np.testing.assert_allclose(rhs(nam2003, x[i], u[i], 70.0), x_dot[i], rtol=1e-15)
+    a, b, c = inertia_terms(nam2003, x[:, 0], x[:, 1])
+    assert a.shape == b.shape == c.shape == (7,)
+    g1, g2, g3 = momentum_map(nam2003, x[:, 0], x[:, 1], 70.0)
+    np.testing.assert_allclose(g1 + g2 * u[:, 0] + g3 * u[:, 1], x_dot[:, 2], rtol=1e-15)
+    # A batch of states with one shared input broadcasts.
+    assert rhs(nam2003, x, np.array([1.0, -1.0]), 70.0).shape == (7, 3)
+
+
+def test_inertia_bounds_bracket_every_posture(nam2003):
+    smallest, largest = inertia_bounds(nam2003)
+    grid = np.linspace(-np.pi, np.pi, 301)
+    p1, p2 = np.meshgrid(grid, grid)
+    a, _, _ = inertia_terms(nam2003, p1, p2)
+    k = nam2003.coefficients
+    inertia = (k.m0 * k.Ja + a) / k.m0
+    assert smallest <= inertia.min()
+    assert inertia.max() == pytest.approx(largest, rel=1e-12)
+    # Polished independently from the best grid point, the minimum is the bound.
+    start = np.unravel_index(np.argmin(inertia), inertia.shape)
+    polished = minimize(
+        lambda psi: (k.m0 * k.Ja + inertia_terms(nam2003, psi[0], psi[1])[0]) / k.m0,
+        [p1[start], p2[start]], method="BFGS", options={"gtol": 1e-12})
+    assert polished.fun == pytest.approx(smallest, rel=1e-10)
+
+
+def test_geometry_matches_the_sketch(nam2003):
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-4, 4, (20, 3))
+    p = segment_positions(nam2003, x)
+    distance = lambda a, b: np.linalg.norm(a - b, axis=-1)  # noqa: E731
+    np.testing.assert_allclose(distance(p.shoulder, p.body_cg), nam2003.r)
+    np.testing.assert_allclose(distance(p.hip, p.body_cg), nam2003.r)
+    np.testing.assert_allclose(distance(p.arm_cg, p.shoulder), nam2003.l1)
+    np.testing.assert_allclose(distance(p.leg_cg, p.hip), nam2003.l2)
+    # The system CG is the origin.
+    cg = (nam2003.M * p.body_cg + nam2003.m1 * p.arm_cg + nam2003.m2 * p.leg_cg) / 65.0
+    np.testing.assert_allclose(cg, 0.0, atol=1e-15)
+    # Body axis at angle θ from the horizontal; limbs at θ − ψi (arm) and θ − ψ2 + π (leg).
+    axis = p.shoulder - p.body_cg
+    np.testing.assert_allclose(np.arctan2(axis[:, 1], axis[:, 0]), np.angle(np.exp(1j * x[:, 2])),
+                               atol=1e-12)
+    arm = p.arm_cg - p.shoulder
+    np.testing.assert_allclose(np.exp(1j * np.arctan2(arm[:, 1], arm[:, 0])),
+                               np.exp(1j * (x[:, 2] - x[:, 0])), atol=1e-12)
+    leg = p.hip - p.leg_cg
+    np.testing.assert_allclose(np.exp(1j * np.arctan2(leg[:, 1], leg[:, 0])),
+                               np.exp(1j * (x[:, 2] - x[:, 1])), atol=1e-12)
+
+
+def test_velocities_are_derivatives_of_positions(nam2003):
+    x = np.array([0.3, -1.1, 2.0])
+    x_dot = np.array([1.5, -2.5, 3.0])
+    h = 1e-6
+    ahead = segment_positions(nam2003, x + h * x_dot)
+    behind = segment_positions(nam2003, x - h * x_dot)
+    velocities = segment_velocities(nam2003, x, x_dot)
+    for name, velocity in zip(("body_cg", "arm_cg", "leg_cg"), velocities):
+        numeric = (getattr(ahead, name) - getattr(behind, name)) / (2 * h)
+        np.testing.assert_allclose(velocity, numeric, rtol=1e-8, atol=1e-9)
+
+
+def test_momentum_from_kinematics_stays_at_p0_along_a_simulated_motion(nam2003):
+    """A wavy feedback law (not a plan): L from positions and velocities stays P0."""
+    momentum = 70.0
+
+    def wave(t, x):
+        return np.array([4.0 * np.sin(3.0 * t), -3.0 * np.cos(2.0 * t + x[2])])
+
+    result = simulate(nam2003, (-0.5, 0.2, 0.0), wave, (0.0, 2.0), momentum=momentum)
+    x_dot = rhs(nam2003, result.x, result.u, momentum)
+    L = angular_momentum(nam2003, result.x, x_dot)
+    assert len(L) > 20
+    np.testing.assert_allclose(L, momentum, rtol=1e-9)
+
+
+def test_a_body_turns_the_way_its_momentum_points(nam2003):
+    assert body_rate(nam2003, [0, 0, 0], [0, 0], 70.0) > 0
+    assert body_rate(nam2003, [0, 0, 0], [0, 0], -70.0) < 0

@@ -1,0 +1,64 @@
+"""Phase-1 body rotation: the fixed Gauss–Legendre rule against scipy.integrate.quad."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from somersault import Body
+from somersault.dynamics import body_rate
+from somersault.quadrature import body_rotation, panel_count
+
+from .strategies import bodies, momenta
+
+
+def reference(body, psi_start, u, momentum, duration):
+    def rate(t):
+        x = np.array([psi_start[0] + u[0] * t, psi_start[1] + u[1] * t, 0.0])
+        return float(body_rate(body, x, u, momentum))
+
+    value, _ = quad(rate, 0.0, duration, epsabs=1e-14, epsrel=1e-13, limit=500)
+    return value
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")  # of the reference
+@given(body=bodies(), momentum=momenta(), speed=st.floats(0.5, 10.0),
+       direction=st.sampled_from([-1.0, 1.0]),
+       psi=st.tuples(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0)),
+       sweep=st.floats(0.0, 6.0))
+def test_phase_one_rotation_matches_quad_to_1e_12(body, momentum, speed, direction, psi, sweep):
+    u = (direction * speed, -direction * speed)
+    duration = sweep / speed
+    computed = float(body_rotation(body, psi, u, momentum, duration))
+    assert computed == pytest.approx(reference(body, psi, u, momentum, duration),
+                                     rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1.05, 1.2])
+@pytest.mark.parametrize("J", [1e-4, 1e-3])
+def test_nearly_degenerate_bodies_get_narrow_panels_and_stay_accurate(scale, J):
+    # Almost no inertia of its own and l1 ≈ l2 ≈ r: the three CGs nearly
+    # coincide at ψ = (π, π), where the integrand nearly has a pole (inertia
+    # ratio I_min/I_max down to 6e-5).
+    body = Body(M=10.0, m1=5.0, m2=5.0, l1=0.2 * scale, l2=0.2, r=0.2, J=J, J1=0.0, J2=0.0)
+    assert panel_count(body, 4.0, 1.0) > panel_count(Body.nam2003(), 4.0, 1.0)
+    psi, u = (2.5, 2.0 * np.pi - 2.5), (4.0, -4.0)  # passes through ψ = (π, π) at t = 0.16 s
+    for duration in (0.1, 0.5, 1.2):
+        computed = float(body_rotation(body, psi, u, 30.0, duration))
+        assert computed == pytest.approx(reference(body, psi, u, 30.0, duration),
+                                         rel=1e-12, abs=1e-12)
+
+
+def test_vectorised_over_durations(nam2003):
+    durations = np.array([0.0, 0.01, 0.0625, 0.3])
+    together = body_rotation(nam2003, (-0.5, 0.0), (4.0, -4.0), 70.0, durations,
+                             panels=panel_count(nam2003, 4.0, 0.3))
+    one_by_one = [float(body_rotation(nam2003, (-0.5, 0.0), (4.0, -4.0), 70.0, d))
+                  for d in durations]
+    assert together.shape == (4,)
+    np.testing.assert_allclose(together, one_by_one, rtol=1e-13, atol=1e-15)
+    assert together[0] == 0.0
+    assert body_rotation(nam2003, (0, 0), (1, 1), 1.0, np.zeros((2, 3))).shape == (2, 3)
