@@ -1,0 +1,50 @@
+"""somersault: plan, verify and show how a free-flying jointed body reorients in the air.
+
+The model is the planar three-link body of Nam & So (2003): a body (trunk)
+with an arm and a leg on revolute joints, flying freely with a constant
+angular momentum P0 about its centre of gravity.
+
+Array layout, everywhere in the package
+---------------------------------------
+* state ``x = (ψ1, ψ2, θ)``: arm and leg joint angles relative to the body,
+  and the body's absolute angle from the horizontal, in rad;
+* input ``u = (ψ̇1, ψ̇2)``: joint rates in rad/s;
+* batches along the first axis; a time series of states has shape ``(N, 3)``,
+  of inputs ``(N, 2)``.
+
+Sign conventions and the geometry are drawn in :class:`Body`'s docstring.
+
+Public API
+----------
+Body, plan, Plan, simulate, Simulation and the error types; the modules
+:mod:`somersault.dynamics`, :mod:`somersault.kinematics` and
+:mod:`somersault.reduced` hold the model's functions.
+"""
+
+from .body import Body
+from .errors import (
+    BodyFileError,
+    InvalidInputError,
+    NoDriftError,
+    SomersaultError,
+    UnreachableTargetError,
+)
+from .planners import METHODS, Plan, plan
+from .simulation import Simulation, SimulationError, simulate
+
+__all__ = [
+    "Body",
+    "plan",
+    "Plan",
+    "METHODS",
+    "simulate",
+    "Simulation",
+    "SomersaultError",
+    "InvalidInputError",
+    "BodyFileError",
+    "UnreachableTargetError",
+    "NoDriftError",
+    "SimulationError",
+]
+
+__version__ = "0.1.0"

@@ -1,0 +1,91 @@
+"""Inputs as functions of time: arcs of constant joint rates.
+
+A planned motion is a sequence of :class:`Arc` objects; its input ``u(t)`` is
+piecewise constant and is evaluated with ``searchsorted`` on the switching
+times, as SciPy's ``OdeSolution`` finds its segments. The simulation
+integrates each arc on its own, so no solver step straddles a switch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InvalidInputError
+
+__all__ = ["Arc", "joint_kind", "evaluate_arcs"]
+
+
+def joint_kind(rate: float, u_max: float) -> str:
+    """``"+"`` for ``+u_max``, ``"-"`` for ``−u_max``, ``"0"`` for rest, else ``"interior"``."""
+    if rate == u_max:
+        return "+"
+    if rate == -u_max:
+        return "-"
+    if rate == 0.0:
+        return "0"
+    return "interior"
+
+
+@dataclass(frozen=True)
+class Arc:
+    """A stretch of time with constant joint rates.
+
+    Attributes
+    ----------
+    t_start, t_end : float
+        The arc's interval (s), ``t_start <= t_end``.
+    u : (float, float)
+        Joint rates (ψ̇1, ψ̇2) on the arc (rad/s).
+    kind : (str, str)
+        Per joint: ``"+"`` (at +u_max), ``"-"`` (at −u_max), ``"0"`` (at rest)
+        or ``"interior"`` (strictly inside the bounds).
+    """
+
+    t_start: float
+    t_end: float
+    u: tuple[float, float]
+    kind: tuple[str, str]
+
+    @property
+    def duration(self) -> float:
+        """``t_end − t_start`` (s)."""
+        return self.t_end - self.t_start
+
+    def input(self, t: float, x: NDArray) -> NDArray:
+        """The arc's joint rates, shape (2,), whatever ``t`` and ``x`` (the simulation's signature)."""
+        return np.array(self.u)
+
+
+def evaluate_arcs(arcs: Sequence[Arc], t: ArrayLike) -> NDArray:
+    """Piecewise-constant input of a sequence of contiguous arcs at times ``t``.
+
+    Right-continuous: at a switching time the input of the arc that starts
+    there is returned; at the final time, that of the last arc. Arcs of zero
+    duration are never active.
+
+    Parameters
+    ----------
+    arcs : sequence of Arc
+        Contiguous arcs covering ``[arcs[0].t_start, arcs[-1].t_end]``.
+    t : float or array_like, shape (N,)
+        Times (s) inside that interval.
+
+    Returns
+    -------
+    ndarray, shape (2,) for scalar ``t``, else (N, 2)
+        Joint rates (rad/s).
+    """
+    t_array = np.asarray(t, dtype=float)
+    start, end = arcs[0].t_start, arcs[-1].t_end
+    if t_array.size and (np.any(~np.isfinite(t_array)) or np.min(t_array) < start
+                         or np.max(t_array) > end):
+        raise InvalidInputError("t", t, f"must lie in the motion's interval [{start}, {end}] s")
+    active = [arc for arc in arcs if arc.t_end > arc.t_start] or list(arcs[-1:])
+    switches = np.array([arc.t_start for arc in active[1:]])
+    values = np.array([arc.u for arc in active])
+    index = np.searchsorted(switches, t_array, side="right")
+    return values[index]

@@ -1,0 +1,76 @@
+"""Planning methods behind one entry point, :func:`plan`.
+
+Each method lives in its own module and registers itself by name in
+:data:`METHODS`; ``plan(..., method=name)`` validates the common arguments
+and dispatches.
+"""
+
+from __future__ import annotations
+
+from ..body import Body
+from .._validation import finite_scalar, finite_vector, positive_scalar
+from ..errors import InvalidInputError
+from ._registry import METHODS, get_method, register
+from . import bang_bang  # noqa: F401  (registers "bang-bang")
+from .bang_bang import Plan
+
+__all__ = ["plan", "Plan", "METHODS", "register"]
+
+
+def plan(body: Body, x0, target, *, u_max: float, momentum: float,
+         modulo_2pi: bool = False, method: str = "bang-bang", **options):
+    """Plan a motion of the free-flying body from ``x0`` to ``target``.
+
+    Parameters
+    ----------
+    body : Body
+        The three-link body.
+    x0, target : array_like, shape (3,)
+        Initial and target states (ψ1, ψ2, θ) in rad. The target angle is
+        absolute: 1.5 somersaults from θ = −π/2 is θ = 5π/2 (ERRATA §6).
+    u_max : float
+        Bound on each joint rate, |ψ̇i| <= u_max (rad/s), > 0.
+    momentum : float
+        Angular momentum P0 about the system's CG (kg·m²/s), either sign.
+    modulo_2pi : bool, default False
+        If true, the target angle may be shifted by whole turns and the
+        fastest reachable shift is planned (the paper's "−2π" remark).
+    method : str, default ``"bang-bang"``
+        A name in :data:`METHODS`: ``"bang-bang"`` is the paper's two-switch
+        plan (:func:`somersault.planners.bang_bang.plan_bang_bang`).
+    **options
+        Passed on to the method.
+
+    Returns
+    -------
+    Plan
+        A frozen result with the switching times, ``u(t)`` and ``x(t)``;
+        the type depends on the method.
+
+    Raises
+    ------
+    InvalidInputError
+        A vector of the wrong length or with a non-finite entry, ``u_max <= 0``,
+        a non-finite momentum, an unknown method.
+    UnreachableTargetError
+        The method cannot reach the target (its message says why and what
+        would help); :class:`~somersault.errors.NoDriftError` if the method
+        needs a nonzero momentum.
+
+    Examples
+    --------
+    >>> import math, somersault
+    >>> p = somersault.plan(somersault.Body.nam2003(), (-0.5, 0, -math.pi / 2),
+    ...                     (0, 0, 2.5 * math.pi), u_max=4, momentum=70)
+    >>> p.sequence, round(p.t1, 4), round(p.t2, 4), round(p.T, 4)
+    ('-+', 0.0625, 0.9628, 1.9256)
+    """
+    if not isinstance(body, Body):
+        raise InvalidInputError("body", body, "must be a somersault.Body")
+    function = get_method(method)
+    x0 = finite_vector("x0", x0, 3)
+    target = finite_vector("target", target, 3)
+    u_max = positive_scalar("u_max", u_max)
+    momentum = finite_scalar("momentum", momentum)
+    return function(body, x0, target, u_max=u_max, momentum=momentum,
+                    modulo_2pi=bool(modulo_2pi), **options)

@@ -1,0 +1,319 @@
+r"""The paper's two-switch bang-bang plan (Nam & So 2003, sections 3 and 4).
+
+Phase 1 (eqs. 6–10, 25–26) moves the joints towards each other at ±u_m
+until ψ1 − φ1r = ψ2 − φ2r, i.e. until the error ``q = x − x_r`` reaches the
+reduced-order surface q1 = q2 (eq. 8), at
+
+    t1 = |q2(0) − q1(0)| / (2 u_m),      η(t1) = (q1(0) + q2(0)) / 2      (eq. 26)
+
+while the body turns by a quadrature of eq. (2) (ERRATA §3). Phases 2 and 3
+move both joints together, first at ``s·u_m`` then at ``−s·u_m``; along each
+arc ``q3 = h(η) + C`` in closed form (eqs. 15–20, :mod:`somersault.reduced`),
+and matching the two arcs at ``t2`` (eq. 34),
+
+    h_s(η2) − h_{−s}(η2) = h_s(η1) − q3(t1),
+
+is solved for η2 = η(t2) in closed form (ERRATA §4): ``h1 − h2`` is a
+multiple of the branch-continuous arctangent A(η) of eq. (17), which is
+inverted exactly. Then (eqs. 28, 30)
+
+    t2 = t1 + |η1 − η2| / u_m,      T = t2 + |η2| / u_m.
+
+The order ``s = −1`` ("-+": (−u_m, −u_m) then (+u_m, +u_m), eq. 22) needs
+η2 <= min(η1, 0); ``s = +1`` ("+-") needs η2 >= max(η1, 0). Both are tried
+and the faster is returned with the other as an alternative (ERRATA §3).
+No root finding anywhere.
+
+Regions of initial states (Fig. 2), in the error coordinates q = x0 − x_r:
+region 1 ``q2 > |q1|``, region 2 ``q1 < −|q2|``, region 3 ``q2 < −|q1|``,
+region 4 ``q1 > |q2|``; region 0 is the surface q1 = q2 itself. On the
+boundary q1 + q2 = 0 a state is counted in region 1 (above the surface) or 4
+(below it). Regions 1 and 2 use phase-1 input (+u_m, −u_m) (eq. 6), regions 3
+and 4 use (−u_m, +u_m) (eq. 9).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..body import Body
+from ..controls import Arc, evaluate_arcs, joint_kind
+from ..errors import InvalidInputError, NoDriftError, UnreachableTargetError
+from ..quadrature import body_rotation, panel_count
+from ..reduced import ReducedSystem
+from ._registry import register
+
+__all__ = ["Plan", "plan_bang_bang", "initial_region"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def initial_region(q1: float, q2: float) -> int:
+    """Region of Fig. 2 of the joint errors ``(q1, q2)``: 1–4, or 0 on the surface q1 = q2."""
+    if q1 == q2:
+        return 0
+    if q2 > q1:
+        return 1 if q1 + q2 >= 0.0 else 2
+    return 4 if q1 + q2 >= 0.0 else 3
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A two-switch bang-bang plan: phase 1 to the surface, then two arcs on it.
+
+    Attributes
+    ----------
+    body : Body
+        The body the plan is for.
+    x0 : (float, float, float)
+        Initial state (ψ1, ψ2, θ), rad.
+    target : (float, float, float)
+        The state the plan reaches, rad. With ``modulo_2pi`` its angle is the
+        requested one plus ``turns`` whole turns.
+    momentum : float
+        P0, kg·m²/s.
+    u_max : float
+        Joint speed of every arc, rad/s.
+    sequence : str
+        ``"-+"``: (−u_m, −u_m) then (+u_m, +u_m) after phase 1; ``"+-"``: the reverse.
+    region : int
+        Region of the initial state in Fig. 2 (see the module docstring).
+    t1, t2, T : float
+        End of phase 1, the switch on the surface, the final time (s).
+    eta1, eta2 : float
+        η on the surface at t1 and at t2 (rad).
+    q3_t1 : float
+        Body-angle error θ(t1) − θ_target at the end of phase 1 (rad).
+    turns : int
+        Whole turns added to the requested target angle (0 unless ``modulo_2pi``).
+    alternatives : tuple of Plan
+        The other order of the last two arcs, where it reaches the target too.
+    """
+
+    method: ClassVar[str] = "bang-bang"
+
+    body: Body
+    x0: tuple[float, float, float]
+    target: tuple[float, float, float]
+    momentum: float
+    u_max: float
+    sequence: str
+    region: int
+    t1: float
+    t2: float
+    T: float
+    eta1: float
+    eta2: float
+    q3_t1: float
+    turns: int = 0
+    alternatives: tuple["Plan", ...] = ()
+    reduced: ReducedSystem = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+
+    # -- structure ------------------------------------------------------------
+
+    @property
+    def requested_target(self) -> tuple[float, float, float]:
+        """The target as asked for, before any whole-turn shift."""
+        return (self.target[0], self.target[1], self.target[2] - _TWO_PI * self.turns)
+
+    @property
+    def switching_times(self) -> tuple[float, float]:
+        """``(t1, t2)`` in s."""
+        return (self.t1, self.t2)
+
+    @property
+    def phase_one_input(self) -> tuple[float, float]:
+        """Joint rates during phase 1: (+u_m, −u_m) (eq. 6), (−u_m, +u_m) (eq. 9) or (0, 0)."""
+        gap = self.x0[1] - self.target[1] - (self.x0[0] - self.target[0])
+        direction = (gap > 0) - (gap < 0)
+        return (direction * self.u_max, -direction * self.u_max)
+
+    @property
+    def first_direction(self) -> int:
+        """Sign s of the first arc on the surface: −1 for ``"-+"``, +1 for ``"+-"``."""
+        return -1 if self.sequence == "-+" else 1
+
+    @property
+    def arcs(self) -> tuple[Arc, Arc, Arc]:
+        """Phase 1 and the two arcs on the surface (some may have zero length)."""
+        u_m = self.u_max
+        s = self.first_direction
+        phase_one = self.phase_one_input
+        inputs = (phase_one, (s * u_m, s * u_m), (-s * u_m, -s * u_m))
+        times = (0.0, self.t1, self.t2, self.T)
+        return tuple(
+            Arc(times[i], times[i + 1], u, (joint_kind(u[0], u_m), joint_kind(u[1], u_m)))
+            for i, u in enumerate(inputs)
+        )
+
+    # -- evaluation -----------------------------------------------------------
+
+    def u(self, t: ArrayLike) -> NDArray:
+        """Joint rates at time(s) ``t`` in [0, T] (rad/s): shape (2,) or (N, 2).
+
+        Right-continuous at the switching times.
+        """
+        return evaluate_arcs(self.arcs, t)
+
+    def x(self, t: ArrayLike) -> NDArray:
+        """The planned state at time(s) ``t`` in [0, T], from the closed forms.
+
+        Joint angles are piecewise linear; θ follows the quadrature of eq. (2)
+        in phase 1 and ``h1``/``h2`` (eqs. 15–20) on the surface. No ODE solver.
+
+        Returns
+        -------
+        ndarray, shape (3,) for scalar ``t``, else (N, 3)
+        """
+        t = np.asarray(t, dtype=float)
+        if t.size and (np.any(~np.isfinite(t)) or t.min() < 0.0 or t.max() > self.T):
+            raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {self.T}] s")
+        tt = np.atleast_1d(t)
+        out = np.empty(tt.shape + (3,))
+        u_m = self.u_max
+        s = self.first_direction
+        phi1, phi2, theta_r = self.target
+        reduced = self.reduced
+
+        phase_one = tt <= self.t1
+        if np.any(phase_one):
+            tp = tt[phase_one]
+            u1, u2 = self.phase_one_input
+            out[phase_one, 0] = self.x0[0] + u1 * tp
+            out[phase_one, 1] = self.x0[1] + u2 * tp
+            panels = panel_count(self.body, u_m, self.t1)
+            out[phase_one, 2] = self.x0[2] + body_rotation(
+                self.body, self.x0[:2], (u1, u2), self.momentum, tp, panels=panels)
+
+        first = (tt > self.t1) & (tt <= self.t2)
+        if np.any(first):
+            eta = self.eta1 + s * u_m * (tt[first] - self.t1)
+            q3 = self.q3_t1 + reduced.h(eta, s) - reduced.h(self.eta1, s)  # eq. (33)
+            out[first, 0] = phi1 + eta
+            out[first, 1] = phi2 + eta
+            out[first, 2] = theta_r + q3
+
+        last = tt > self.t2
+        if np.any(last):
+            eta = -s * u_m * (tt[last] - self.T)  # reaches η = 0 at T
+            q3 = reduced.h(eta, -s)  # eq. (33) with h(0) = 0: q3(T) = 0
+            out[last, 0] = phi1 + eta
+            out[last, 1] = phi2 + eta
+            out[last, 2] = theta_r + q3
+        return out[0] if t.ndim == 0 else out
+
+
+class _Order(NamedTuple):
+    """One order of the last two arcs, solved for the least feasible shift of whole turns."""
+
+    direction: int
+    turns: int | None  # None: infeasible without a shift that is not allowed
+    eta2: float
+    T: float
+
+
+@register("bang-bang")
+def plan_bang_bang(body: Body, x0: tuple[float, float, float],
+                   target: tuple[float, float, float], *, u_max: float, momentum: float,
+                   modulo_2pi: bool = False) -> Plan:
+    """The paper's two-switch plan; call it through :func:`somersault.plan`.
+
+    The arguments are those of :func:`somersault.plan`, already validated.
+
+    Raises
+    ------
+    NoDriftError
+        ``momentum == 0``: without drift h1 = h2 on the surface and the arcs
+        cannot change the body angle.
+    UnreachableTargetError
+        Neither order reaches the target; the message gives the whole-turn
+        shift that would be reachable (``modulo_2pi=True``).
+    """
+    if momentum == 0.0:
+        raise NoDriftError(
+            "momentum = 0: with no angular momentum there is no drift, so the two-switch "
+            "bang-bang plan cannot turn the body (h1 = h2 on the surface q1 = q2); "
+            "use a method that reorients by shape changes alone"
+        )
+    q1, q2, q3 = x0[0] - target[0], x0[1] - target[1], x0[2] - target[2]
+    gap = q2 - q1
+    direction = (gap > 0) - (gap < 0)
+    t1 = abs(gap) / (2.0 * u_max)  # eq. (26)
+    eta1 = 0.5 * (q1 + q2)
+    rotation = 0.0
+    if t1 > 0.0:
+        rotation = float(body_rotation(body, (x0[0], x0[1]),
+                                       (direction * u_max, -direction * u_max), momentum, t1))
+    q3_t1 = q3 + rotation
+    reduced = ReducedSystem.for_target(body, (target[0], target[1]), momentum, u_max)
+
+    orders = [_solve_order(reduced, s, t1, eta1, q3_t1, modulo_2pi) for s in (-1, 1)]
+    feasible = sorted((o for o in orders if o.turns is not None), key=lambda o: o.T)
+    if not feasible:
+        raise UnreachableTargetError(_unreachable_message(reduced, t1, eta1, q3_t1, target,
+                                                          momentum))
+    region = initial_region(q1, q2)
+
+    def build(order: _Order, alternatives: tuple[Plan, ...] = ()) -> Plan:
+        s = order.direction
+        return Plan(
+            body=body, x0=x0,
+            target=(target[0], target[1], target[2] + _TWO_PI * order.turns),
+            momentum=momentum, u_max=u_max, sequence="-+" if s < 0 else "+-", region=region,
+            t1=t1, t2=t1 + abs(eta1 - order.eta2) / u_max,  # eq. (28)
+            T=order.T, eta1=eta1, eta2=order.eta2,
+            q3_t1=q3_t1 - _TWO_PI * order.turns, turns=order.turns,
+            alternatives=alternatives, reduced=reduced,
+        )
+
+    return build(feasible[0], tuple(build(order) for order in feasible[1:]))
+
+
+def _solve_order(reduced: ReducedSystem, s: int, t1: float, eta1: float, q3_t1: float,
+                 modulo_2pi: bool) -> _Order:
+    """η2 and T for first-arc direction ``s``, at the least whole-turn shift that is feasible.
+
+    With ``F(η) = h_s(η) − h_{−s}(η) = −s·c·(A(η) − A(0))``, ``c = 2(W4 − W5)/S``
+    (ERRATA §4), eq. (34) for a target shifted by n turns reads
+    ``F(η2) = R + 2πn`` with ``R = h_s(η1) − q3(t1)``. Feasibility,
+    ``s·(η2 − bound) >= 0``, is ``s·(A(η2) − A(bound)) >= 0`` since A increases,
+    i.e. ``(R + 2πn)/c <= s·(A(0) − A(bound))``.
+    """
+    bound = min(eta1, 0.0) if s < 0 else max(eta1, 0.0)
+    A0 = reduced.branch_arctan_at_zero
+    A_bound = reduced._branch_arctan_scalar(bound)
+    c = reduced.arc_difference_factor
+    R = reduced._h_scalar(eta1, s) - q3_t1
+    limit = c * s * (A0 - A_bound)  # feasible iff R + 2πn >= limit (c < 0) or <= limit (c > 0)
+    if modulo_2pi:
+        shift = (limit - R) / _TWO_PI
+        turns = math.ceil(shift) if c < 0 else math.floor(shift)
+    elif (R >= limit) if c < 0 else (R <= limit):
+        turns = 0
+    else:
+        return _Order(direction=s, turns=None, eta2=math.nan, T=math.inf)
+    eta2 = reduced._inverse_branch_arctan_scalar(A0 - (R + _TWO_PI * turns) / (s * c))
+    # The inversion is exact up to rounding; keep η2 on the feasible side of its bound.
+    eta2 = min(eta2, bound) if s < 0 else max(eta2, bound)
+    T = t1 + (abs(eta1 - eta2) + abs(eta2)) / reduced.u_max  # eqs. (28), (30)
+    return _Order(direction=s, turns=turns, eta2=eta2, T=T)
+
+
+def _unreachable_message(reduced: ReducedSystem, t1: float, eta1: float, q3_t1: float,
+                         target: tuple[float, float, float], momentum: float) -> str:
+    shifted = [_solve_order(reduced, s, t1, eta1, q3_t1, True) for s in (-1, 1)]
+    best = min(shifted, key=lambda o: o.T)
+    turning = "larger" if momentum > 0 else "smaller"
+    return (
+        f"target angle {target[2]!r} rad is not reachable by a two-switch plan: the momentum "
+        f"{momentum!r} turns the body towards {turning} theta, and after phase 1 the target is "
+        f"{-q3_t1:.6g} rad away, which neither order of the last two arcs can land on; "
+        f"the target shifted by {best.turns:+d} turn(s) (theta = "
+        f"{target[2] + _TWO_PI * best.turns:.6g} rad) is reachable in T = {best.T:.6g} s: "
+        f"pass modulo_2pi=True (--modulo-2pi on the command line) to allow whole-turn shifts"
+    )

@@ -1,0 +1,210 @@
+"""Independent simulation of eq. (3): the check that every plan lands where it says.
+
+:func:`simulate` integrates the full three-state system with SciPy's DOP853,
+one arc at a time, so that no step straddles a switch of the input. It knows
+nothing about how a plan was made: it takes the arcs' inputs (or any
+feedback law ``u(t, x)``) and the model, and reports where the body ends up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
+
+from ._validation import finite_scalar, finite_vector, positive_scalar
+from .body import Body
+from .dynamics import rhs
+from .errors import InvalidInputError, SomersaultError
+
+__all__ = ["simulate", "Simulation", "SimulationError"]
+
+
+class SimulationError(SomersaultError):
+    """The ODE solver failed (its message is included)."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """The result of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Output times (s), non-decreasing. Each switching time appears twice:
+        as the last sample of the arc that ends there and the first of the
+        next, with the inputs before and after the switch.
+    x : ndarray, shape (N, 3)
+        States (ψ1, ψ2, θ), rad.
+    u : ndarray, shape (N, 2)
+        Inputs (ψ̇1, ψ̇2) applied at each sample, rad/s.
+    target : ndarray, shape (3,) or None
+        The state the motion was meant to reach.
+    final_error : ndarray, shape (3,) or None
+        ``x[-1] − target`` (rad), None without a target.
+    nfev : int
+        Number of evaluations of the right-hand side.
+    """
+
+    t: NDArray
+    x: NDArray
+    u: NDArray
+    target: NDArray | None
+    final_error: NDArray | None
+    nfev: int
+
+    @property
+    def final_state(self) -> NDArray:
+        """``x[-1]``, shape (3,)."""
+        return self.x[-1]
+
+    @property
+    def max_final_error(self) -> float:
+        """Largest absolute component of :attr:`final_error` (rad); nan without a target."""
+        if self.final_error is None:
+            return float("nan")
+        return float(np.max(np.abs(self.final_error)))
+
+
+def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None = None, *,
+             momentum: float, target: ArrayLike | None = None,
+             breakpoints: Sequence[float] = (), t_eval: ArrayLike | None = None,
+             rtol: float = 1e-13, atol: float = 1e-14) -> Simulation:
+    """Integrate eq. (3) under a plan or a feedback law.
+
+    Parameters
+    ----------
+    body : Body
+        The model to simulate (it may differ from the one a plan was made for).
+    x0 : array_like, shape (3,)
+        Initial state (ψ1, ψ2, θ), rad.
+    control : plan or callable
+        Either an object with ``arcs`` (a sequence of
+        :class:`~somersault.controls.Arc`, as every plan has), integrated
+        arc by arc, or a function ``u(t, x) -> (u1, u2)`` in rad/s.
+    t_span : (float, float), optional
+        Start and end time (s). For a plan it defaults to the plan's interval
+        and must lie inside it; for a callable it is required.
+    momentum : float
+        P0 (kg·m²/s).
+    target : array_like, shape (3,), optional
+        State to compare the final state with; defaults to a plan's ``target``.
+    breakpoints : sequence of float, optional
+        For a callable: times at which its output may jump. The integration
+        restarts there.
+    t_eval : array_like, optional
+        Output times; by default the solver's own steps.
+    rtol, atol : float
+        Tolerances of DOP853. θ does not feed back into the dynamics, so its
+        local errors simply add up, to about (steps × rtol × |θ|); the tight
+        defaults keep the global error below 1e-8 rad even for plans that
+        last tens of seconds.
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    InvalidInputError
+        Bad ``x0``, ``t_span``, tolerances or target, or a ``t_span`` outside a plan.
+    SimulationError
+        The solver failed.
+    """
+    if not isinstance(body, Body):
+        raise InvalidInputError("body", body, "must be a somersault.Body")
+    x0 = np.array(finite_vector("x0", x0, 3))
+    momentum = finite_scalar("momentum", momentum)
+    rtol = positive_scalar("rtol", rtol)
+    atol = positive_scalar("atol", atol)
+    segments = _segments(control, t_span, breakpoints)
+    if target is None:
+        target = getattr(control, "target", None)
+    target_array = None if target is None else np.array(finite_vector("target", target, 3))
+    t_eval_array = None
+    if t_eval is not None:
+        t_eval_array = np.sort(np.asarray(t_eval, dtype=float).ravel())
+
+    times, states, inputs = [], [], []
+    nfev = 0
+    state = x0
+    for index, (t_start, t_end, law) in enumerate(segments):
+        last = index == len(segments) - 1
+
+        def f(t: float, x: NDArray, law: Callable = law) -> NDArray:
+            return rhs(body, x, _input(law, t, x), momentum)
+
+        local_eval = None
+        if t_eval_array is not None:
+            upper = t_eval_array <= t_end if last else t_eval_array < t_end
+            local_eval = t_eval_array[(t_eval_array >= t_start) & upper]
+            # Always keep the arc's end points so the next arc starts from there.
+            local_eval = np.unique(np.concatenate([[t_start], local_eval, [t_end]]))
+        if t_end == t_start:  # a motion of zero duration: nothing to integrate
+            segment_t, segment_x = np.array([t_start]), state[None, :]
+        else:
+            solution = solve_ivp(f, (t_start, t_end), state, method="DOP853", rtol=rtol,
+                                 atol=atol, t_eval=local_eval)
+            if not solution.success:
+                raise SimulationError(f"solve_ivp (DOP853) failed on [{t_start}, {t_end}] s: "
+                                      f"{solution.message}")
+            nfev += solution.nfev
+            segment_t, segment_x = solution.t, solution.y.T
+        state = segment_x[-1]
+        if t_eval_array is not None:
+            keep = np.isin(segment_t, t_eval_array)
+            segment_t, segment_x = segment_t[keep], segment_x[keep]
+        times.append(segment_t)
+        states.append(segment_x)
+        inputs.append(np.array([_input(law, t, x) for t, x in zip(segment_t, segment_x)])
+                      .reshape(-1, 2))
+
+    t = np.concatenate(times)
+    x = np.concatenate(states)
+    u = np.concatenate(inputs)
+    final_error = None if target_array is None else state - target_array
+    return Simulation(t=t, x=x, u=u, target=target_array, final_error=final_error, nfev=nfev)
+
+
+def _input(law: Callable, t: float, x: NDArray) -> NDArray:
+    u = np.asarray(law(t, x), dtype=float)
+    if u.shape != (2,):
+        raise InvalidInputError("control", law, f"must return 2 joint rates, returned shape {u.shape}")
+    return u
+
+
+def _segments(control, t_span, breakpoints):
+    """(t_start, t_end, law) for each stretch with a smooth input."""
+    arcs = getattr(control, "arcs", None)
+    if arcs is not None:
+        start, end = arcs[0].t_start, arcs[-1].t_end
+        if t_span is None:
+            t_span = (start, end)
+        t0, t1 = _check_span(t_span)
+        if t0 < start or t1 > end:
+            raise InvalidInputError("t_span", t_span,
+                                    f"must lie inside the plan's interval [{start}, {end}] s")
+        pieces = [(max(arc.t_start, t0), min(arc.t_end, t1), arc.input) for arc in arcs]
+        pieces = [piece for piece in pieces if piece[1] > piece[0]]
+        if not pieces:  # a motion of zero duration
+            pieces = [(t0, t1, arcs[-1].input)]
+        return pieces
+    if not callable(control):
+        raise InvalidInputError("control", control,
+                                "must be a plan (with arcs) or a function u(t, x)")
+    if t_span is None:
+        raise InvalidInputError("t_span", t_span, "is required when control is a function")
+    t0, t1 = _check_span(t_span)
+    cuts = sorted({t0, t1, *(finite_scalar("breakpoints", b) for b in breakpoints
+                             if t0 < float(b) < t1)})
+    return [(a, b, control) for a, b in zip(cuts[:-1], cuts[1:])] or [(t0, t1, control)]
+
+
+def _check_span(t_span) -> tuple[float, float]:
+    t0, t1 = finite_vector("t_span", t_span, 2)
+    if t1 < t0:
+        raise InvalidInputError("t_span", t_span, "must satisfy t_span[0] <= t_span[1]")
+    return t0, t1

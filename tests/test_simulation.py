@@ -1,0 +1,79 @@
+"""The independent simulation: arcs, feedback laws, output times and bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from somersault import InvalidInputError, simulate
+from somersault.dynamics import body_rate
+from somersault.paper import EXAMPLE
+
+
+def test_a_constant_input_matches_the_closed_form_drift(nam2003):
+    """With the joints still, θ grows at the constant rate γ1 of eq. (2)."""
+    x0 = (0.3, -0.7, 1.0)
+    result = simulate(nam2003, x0, lambda t, x: (0.0, 0.0), (0.0, 2.0), momentum=70.0)
+    rate = float(body_rate(nam2003, x0, (0.0, 0.0), 70.0))
+    np.testing.assert_allclose(result.x[:, 2], 1.0 + rate * result.t, rtol=1e-13)
+    assert result.target is None and result.final_error is None
+    assert math.isnan(result.max_final_error)
+
+
+def test_output_times_and_switches(paper_plan, nam2003):
+    times = np.linspace(0.0, paper_plan.T, 25)
+    result = simulate(nam2003, EXAMPLE.x0, paper_plan, momentum=70.0, t_eval=times)
+    np.testing.assert_array_equal(np.unique(result.t), times)
+    np.testing.assert_allclose(result.x, paper_plan.x(result.t), atol=1e-9)
+    # Solver steps by default: each switch appears twice, with the input before and after.
+    steps = simulate(nam2003, EXAMPLE.x0, paper_plan, momentum=70.0)
+    for switch in paper_plan.switching_times:
+        at = np.flatnonzero(steps.t == switch)
+        assert len(at) == 2
+        assert not np.array_equal(steps.u[at[0]], steps.u[at[1]])
+    assert np.all(np.diff(steps.t) >= 0)
+
+
+def test_breakpoints_of_a_feedback_law(nam2003):
+    def law(t, x):
+        return (4.0, -4.0) if t < 0.5 else (-4.0, -4.0)
+
+    result = simulate(nam2003, (0.0, 0.0, 0.0), law, (0.0, 1.0), momentum=70.0,
+                      breakpoints=[0.5])
+    assert np.count_nonzero(result.t == 0.5) == 2
+    np.testing.assert_allclose(result.final_state[:2], [0.0, -4.0], atol=1e-12)
+
+
+def test_span_inside_a_plan(paper_plan, nam2003):
+    result = simulate(nam2003, EXAMPLE.x0, paper_plan, (0.0, 0.5), momentum=70.0)
+    np.testing.assert_allclose(result.final_state, paper_plan.x(0.5), atol=1e-10)
+    with pytest.raises(InvalidInputError, match="t_span"):
+        simulate(nam2003, EXAMPLE.x0, paper_plan, (0.0, 5.0), momentum=70.0)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(x0=(0.0, math.nan, 0.0)), "x0[1]"), (dict(x0=(0.0, 0.0)), "x0"),
+    (dict(momentum=math.inf), "momentum"), (dict(rtol=0.0), "rtol"), (dict(atol=-1.0), "atol"),
+    (dict(t_span=(1.0, 0.0)), "t_span"), (dict(t_span=(0.0, math.nan)), "t_span[1]"),
+    (dict(t_span=None), "t_span"), (dict(control="fast"), "control"),
+    (dict(target=(0.0, 0.0)), "target"),
+])
+def test_bad_arguments_name_the_field(nam2003, kwargs, field):
+    arguments = dict(x0=(0.0, 0.0, 0.0), control=lambda t, x: (1.0, 1.0), t_span=(0.0, 1.0),
+                     momentum=70.0)
+    arguments.update(kwargs)
+    with pytest.raises(InvalidInputError) as info:
+        simulate(nam2003, **arguments)
+    assert info.value.field == field
+
+
+def test_a_law_with_the_wrong_output_shape_is_refused(nam2003):
+    with pytest.raises(InvalidInputError, match="must return 2 joint rates"):
+        simulate(nam2003, (0, 0, 0), lambda t, x: (1.0, 2.0, 3.0), (0, 1), momentum=70.0)
+
+
+def test_body_must_be_a_body():
+    with pytest.raises(InvalidInputError, match="body"):
+        simulate("nam2003", (0, 0, 0), lambda t, x: (0, 0), (0, 1), momentum=1.0)
