@@ -1,0 +1,161 @@
+"""The ``somersault`` command line: a thin layer over the public API.
+
+Every error a user can cause ends as one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+from .body import PRESETS, Body
+from .errors import SomersaultError
+from .planners import METHODS, plan
+from .simulation import simulate
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line (no usage dump)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"somersault: error: {message}\n")
+
+
+def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--body", default="nam2003",
+                        help=f"preset ({', '.join(sorted(PRESETS))}) or a TOML file with the keys "
+                             "M, m1, m2, l1, l2, r, J, J1, J2 (SI units); default nam2003")
+    parser.add_argument("--momentum", type=float, required=True,
+                        help="angular momentum P0 about the CG, kg·m²/s")
+    parser.add_argument("--u-max", type=float, required=True, help="joint speed bound, rad/s")
+    parser.add_argument("--x0", type=float, nargs=3, required=True, metavar=("PSI1", "PSI2", "THETA"),
+                        help="initial state, rad")
+    parser.add_argument("--target", type=float, nargs=3, required=True,
+                        metavar=("PSI1", "PSI2", "THETA"),
+                        help="target state, rad; the angle is absolute (3π = 1.5 somersaults)")
+    parser.add_argument("--modulo-2pi", action="store_true",
+                        help="allow the target angle to be shifted by whole turns")
+    parser.add_argument("--method", default="bang-bang", choices=sorted(METHODS),
+                        help="planning method (default: bang-bang, the paper's two-switch plan)")
+
+
+def _make_plan(args: argparse.Namespace):
+    body = Body.from_spec(args.body)
+    return plan(body, args.x0, args.target, u_max=args.u_max, momentum=args.momentum,
+                modulo_2pi=args.modulo_2pi, method=args.method)
+
+
+def _plan_summary(the_plan, final_error) -> dict:
+    summary = {
+        "method": the_plan.method,
+        "sequence": the_plan.sequence,
+        "region": the_plan.region,
+        "t1": the_plan.t1,
+        "t2": the_plan.t2,
+        "T": the_plan.T,
+        "eta1": the_plan.eta1,
+        "eta2": the_plan.eta2,
+        "q3_t1": the_plan.q3_t1,
+        "x0": list(the_plan.x0),
+        "target": list(the_plan.target),
+        "turns": the_plan.turns,
+        "momentum": the_plan.momentum,
+        "u_max": the_plan.u_max,
+        "arcs": [{"t_start": arc.t_start, "t_end": arc.t_end, "u": list(arc.u),
+                  "kind": list(arc.kind)} for arc in the_plan.arcs],
+        "alternatives": [{"sequence": alt.sequence, "T": alt.T, "t2": alt.t2, "eta2": alt.eta2,
+                          "turns": alt.turns} for alt in the_plan.alternatives],
+        "final_error": [float(e) for e in final_error],
+    }
+    return summary
+
+
+def _print_table(rows: Sequence[tuple[str, str]]) -> None:
+    width = max(len(name) for name, _ in rows)
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    the_plan = _make_plan(args)
+    simulation = simulate(the_plan.body, the_plan.x0, the_plan, momentum=the_plan.momentum)
+    summary = _plan_summary(the_plan, simulation.final_error)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    order = {"-+": "(-u_m, -u_m) then (+u_m, +u_m)", "+-": "(+u_m, +u_m) then (-u_m, -u_m)"}
+    rows = [
+        ("method", summary["method"]),
+        ("sequence", f"{the_plan.sequence}   {order[the_plan.sequence]}"),
+        ("region of x0 (Fig. 2)", str(the_plan.region)),
+        ("t1 [s]", f"{the_plan.t1:.6f}"),
+        ("t2 [s]", f"{the_plan.t2:.6f}"),
+        ("T [s]", f"{the_plan.T:.6f}"),
+        ("eta(t1) [rad]", f"{the_plan.eta1:.6f}"),
+        ("eta(t2) [rad]", f"{the_plan.eta2:.6f}"),
+        ("q3(t1) [rad]", f"{the_plan.q3_t1:.6f}"),
+        ("target [rad]", " ".join(f"{v:.6f}" for v in the_plan.target)
+         + (f"   ({the_plan.turns:+d} turns)" if the_plan.turns else "")),
+    ]
+    for alternative in the_plan.alternatives:
+        rows.append((f"alternative {alternative.sequence}", f"T = {alternative.T:.6f} s"))
+    rows.append(("final error, simulated [rad]",
+                 " ".join(f"{e:.3e}" for e in simulation.final_error)))
+    _print_table(rows)
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .paper import compare_with_paper
+
+    _, _, rows = compare_with_paper()
+    print("Nam & So (2003), section 5: paper vs computed (body J = 1.054 kg·m² is fitted, "
+          "ERRATA §5)")
+    print(f"{'quantity':<12} {'paper':>10} {'computed':>22} {'difference':>12}")
+    for row in rows:
+        print(f"{row.quantity + ' [' + row.unit + ']':<12} {row.paper:>10.4f} "
+              f"{row.computed:>22.15g} {row.difference:>12.3e}"
+              f"{'' if row.agrees else '   DISAGREES'}")
+    return 0 if all(row.agrees for row in rows) else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``somersault`` command."""
+    parser = _Parser(prog="somersault",
+                     description="Plan, verify and show the reorientation of a free-flying "
+                                 "three-link body (Nam & So 2003).")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    plan_parser = commands.add_parser("plan", help="plan a motion and prove it by simulation")
+    _add_plan_arguments(plan_parser)
+    plan_parser.add_argument("--json", action="store_true", help="print one JSON object")
+    plan_parser.set_defaults(run=_cmd_plan)
+
+    reproduce = commands.add_parser("reproduce", help="the paper's example against its printed numbers")
+    reproduce.set_defaults(run=_cmd_reproduce)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # usage errors (status 2) and --help (status 0)
+        return int(exit_.code or 0)
+    try:
+        return args.run(args)
+    except SomersaultError as error:
+        message = " ".join(str(error).split())
+        print(f"somersault: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,129 @@
+"""The command line: output formats, and one line on stderr with status 2 for every bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from somersault.cli import main
+
+PAPER = ["--body", "nam2003", "--momentum", "70", "--u-max", "4",
+         "--x0", "-0.5", "0", "-1.5707963267948966", "--target", "0", "0", "7.853981633974483"]
+GOOD_BODY = "M = 40.0\nm1 = 10.0\nm2 = 15.0\nl1 = 0.6\nl2 = 0.9\nr = 0.15\nJ = 1.054\nJ1 = 0.0\nJ2 = 0.0\n"
+
+
+def run(capsys, *args):
+    status = main(list(args))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_plan_json_has_the_documented_keys(capsys):
+    status, out, err = run(capsys, "plan", *PAPER, "--json")
+    assert status == 0 and err == ""
+    data = json.loads(out)
+    for key in ("sequence", "t1", "t2", "T", "eta1", "eta2", "q3_t1", "alternatives",
+                "final_error"):
+        assert key in data
+    assert data["sequence"] == "-+"
+    assert round(data["T"], 4) == 1.9256
+    assert data["alternatives"][0]["sequence"] == "+-"
+    assert set(data["alternatives"][0]) >= {"sequence", "T"}
+    assert len(data["final_error"]) == 3
+    assert max(abs(e) for e in data["final_error"]) <= 1e-9
+
+
+def test_plan_table_is_readable(capsys):
+    status, out, _ = run(capsys, "plan", *PAPER)
+    assert status == 0
+    assert "t1 [s]" in out and "0.062500" in out and "1.925587" in out
+    assert "alternative +-" in out and "final error, simulated [rad]" in out
+
+
+def test_a_toml_body(capsys, tmp_path):
+    path = tmp_path / "diver.toml"
+    path.write_text(GOOD_BODY)
+    status, out, _ = run(capsys, "plan", *PAPER, "--body", str(path), "--json")
+    assert status == 0 and round(json.loads(out)["t2"], 4) == 0.9628
+
+
+def test_modulo_2pi_flag(capsys):
+    args = ["plan", *PAPER[:7], "0", "0", "0", "--target", "0", "0", "-3.14159", "--json"]
+    status, _, err = run(capsys, *args)
+    assert status == 2 and "--modulo-2pi" in err
+    status, out, _ = run(capsys, *args, "--modulo-2pi")
+    assert status == 0 and json.loads(out)["turns"] == 1
+
+
+def test_reproduce_prints_the_table(capsys):
+    status, out, _ = run(capsys, "reproduce")
+    assert status == 0
+    assert "0.9628" in out and "DISAGREES" not in out
+
+
+def replace_option(args, option, *values):
+    args = list(args)
+    i = args.index(option)
+    count = {"--x0": 3, "--target": 3}.get(option, 1)
+    return args[:i + 1] + list(values) + args[i + 1 + count:]
+
+
+def body_file(tmp_path, text):
+    path = tmp_path / "body.toml"
+    path.write_text(text)
+    return str(path)
+
+
+BAD = {
+    "mass <= 0": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("M = 40.0", "M = -40.0"))),
+    "length not finite": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("l1 = 0.6", "l1 = inf"))),
+    "negative inertia": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("J1 = 0.0", "J1 = -0.1"))),
+    "u_max <= 0": lambda tmp: replace_option(PAPER, "--u-max", "0"),
+    "u_max not a number": lambda tmp: replace_option(PAPER, "--u-max", "fast"),
+    "NaN state": lambda tmp: replace_option(PAPER, "--x0", "nan", "0", "0"),
+    "infinite target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "inf"),
+    "short vector": lambda tmp: PAPER[:7] + ["0", "0"] + PAPER[10:],
+    "missing file": lambda tmp: replace_option(PAPER, "--body", str(tmp / "absent.toml")),
+    "malformed file": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, "M = = 1")),
+    "unknown key": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY + "head = 1.0\n")),
+    "missing key": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("J2 = 0.0\n", ""))),
+    "unknown preset": lambda tmp: replace_option(PAPER, "--body", "acrobat"),
+    "zero momentum": lambda tmp: replace_option(PAPER, "--momentum", "0"),
+    "unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "-3"),
+}
+EXPECTED = {
+    "mass <= 0": "M must be > 0", "length not finite": "l1 must be finite",
+    "negative inertia": "J1 must be >= 0", "u_max <= 0": "u_max must be > 0",
+    "u_max not a number": "--u-max", "NaN state": "x0[0] must be finite",
+    "infinite target": "target[2] must be finite", "short vector": "--x0",
+    "missing file": "no such file", "malformed file": "not valid TOML",
+    "unknown key": "unknown key(s) ['head']", "missing key": "missing key(s) ['J2']",
+    "unknown preset": "presets", "zero momentum": "no drift",
+    "unreachable target": "--modulo-2pi",
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_is_one_line_on_stderr_with_status_2(capsys, tmp_path, case):
+    status, out, err = run(capsys, "plan", *BAD[case](tmp_path))
+    assert status == 2
+    assert out == ""
+    assert err.count("\n") == 1 and err.startswith("somersault: error: ")
+    assert EXPECTED[case] in err
+    assert "Traceback" not in err
+
+
+def test_python_dash_m_and_the_console_script(tmp_path):
+    ok = subprocess.run([sys.executable, "-m", "somersault", "plan", *PAPER, "--json"],
+                        capture_output=True, text=True, check=False)
+    assert ok.returncode == 0 and json.loads(ok.stdout)["sequence"] == "-+"
+    script = Path(sys.executable).with_name("somersault")
+    bad = subprocess.run([str(script), "plan", *replace_option(PAPER, "--u-max", "-1")],
+                         capture_output=True, text=True, check=False)
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == "somersault: error: u_max must be > 0, got -1.0"
