@@ -48,9 +48,26 @@ from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
 from ._registry import register
 
-__all__ = ["Plan", "plan_bang_bang", "initial_region"]
+__all__ = ["Plan", "plan_bang_bang", "phase_one", "initial_region"]
 
 _TWO_PI = 2.0 * math.pi
+
+
+def phase_one(q1: float, q2: float, u_max: float) -> tuple[int, float, float]:
+    """Phase 1 for joint errors ``(q1, q2)``: eqs. (6)–(10), (26).
+
+    Returns
+    -------
+    direction : int
+        +1 for the input (+u_m, −u_m) of eq. (6) (q2 > q1), −1 for (−u_m, +u_m)
+        of eq. (9) (q1 > q2), 0 on the surface.
+    t1 : float
+        ``|q2 − q1| / (2 u_m)`` (s), when the joints meet the surface q1 = q2.
+    eta1 : float
+        ``(q1 + q2) / 2`` (rad), where they meet it.
+    """
+    gap = q2 - q1
+    return (gap > 0) - (gap < 0), abs(gap) / (2.0 * u_max), 0.5 * (q1 + q2)
 
 
 def initial_region(q1: float, q2: float) -> int:
@@ -129,8 +146,8 @@ class Plan:
     @property
     def phase_one_input(self) -> tuple[float, float]:
         """Joint rates during phase 1: (+u_m, −u_m) (eq. 6), (−u_m, +u_m) (eq. 9) or (0, 0)."""
-        gap = self.x0[1] - self.target[1] - (self.x0[0] - self.target[0])
-        direction = (gap > 0) - (gap < 0)
+        direction, _, _ = phase_one(self.x0[0] - self.target[0], self.x0[1] - self.target[1],
+                                    self.u_max)
         return (direction * self.u_max, -direction * self.u_max)
 
     @property
@@ -241,10 +258,7 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
             "use a method that reorients by shape changes alone"
         )
     q1, q2, q3 = x0[0] - target[0], x0[1] - target[1], x0[2] - target[2]
-    gap = q2 - q1
-    direction = (gap > 0) - (gap < 0)
-    t1 = abs(gap) / (2.0 * u_max)  # eq. (26)
-    eta1 = 0.5 * (q1 + q2)
+    direction, t1, eta1 = phase_one(q1, q2, u_max)
     rotation = 0.0
     if t1 > 0.0:
         rotation = float(body_rotation(body, (x0[0], x0[1]),
