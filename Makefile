@@ -17,7 +17,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 tests src README.md
 
 demo: $(STAMP)
-	$(BIN)/somersault reproduce
+	$(BIN)/somersault reproduce --out out
 
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/bench_plan.py

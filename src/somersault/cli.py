@@ -8,10 +8,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Sequence
 
 from .body import PRESETS, Body
-from .errors import SomersaultError
+from .errors import SomersaultError, require
 from .planners import METHODS, plan
 from .simulation import simulate
 
@@ -111,10 +112,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .paper import compare_with_paper
+def _presentation(purpose: str):
+    """The presentation layer, imported only when a command draws something."""
+    for module in ("matplotlib", "PIL"):
+        require(module, "figures", purpose)
+    from . import report
 
-    _, _, rows = compare_with_paper()
+    return report
+
+
+def _print_comparison(rows) -> None:
     print("Nam & So (2003), section 5: paper vs computed (body J = 1.054 kg·m² is fitted, "
           "ERRATA §5)")
     print(f"{'quantity':<12} {'paper':>10} {'computed':>22} {'difference':>12}")
@@ -122,7 +129,36 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"{row.quantity + ' [' + row.unit + ']':<12} {row.paper:>10.4f} "
               f"{row.computed:>22.15g} {row.difference:>12.3e}"
               f"{'' if row.agrees else '   DISAGREES'}")
-    return 0 if all(row.agrees for row in rows) else 1
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    report = _presentation("somersault reproduce")
+    result = report.reproduce(args.out, mp4=not args.no_mp4)
+    _print_comparison(result.rows)
+    print(f"\nwrote {len(result.files)} files to {Path(args.out).resolve()}:")
+    for path in result.files:
+        print(f"  {path.name}")
+    return 0 if result.agrees else 1
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    report = _presentation("somersault plot")
+    the_plan = _make_plan(args)
+    files = report.write_figures(the_plan, args.out)
+    print(f"wrote {len(files)} files to {Path(args.out).resolve()}:")
+    for path in files:
+        print(f"  {path.name}")
+    return 0
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    report = _presentation("somersault animate")
+    the_plan = _make_plan(args)
+    files = report.write_animation(the_plan, args.out, stem="animation", mp4=not args.no_mp4)
+    print(f"wrote {len(files)} files to {Path(args.out).resolve()}:")
+    for path in files:
+        print(f"  {path.name}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -137,8 +173,22 @@ def build_parser() -> argparse.ArgumentParser:
     plan_parser.add_argument("--json", action="store_true", help="print one JSON object")
     plan_parser.set_defaults(run=_cmd_plan)
 
-    reproduce = commands.add_parser("reproduce", help="the paper's example against its printed numbers")
+    reproduce = commands.add_parser(
+        "reproduce", help="the paper's example: every figure, the animation and report.md")
+    reproduce.add_argument("--out", default="out", help="output folder (default: ./out)")
+    reproduce.add_argument("--no-mp4", action="store_true", help="write the GIF only")
     reproduce.set_defaults(run=_cmd_reproduce)
+
+    plot = commands.add_parser("plot", help="Figs. 2-5(c) for any plan, as PNG and SVG")
+    _add_plan_arguments(plot)
+    plot.add_argument("--out", default="out", help="output folder (default: ./out)")
+    plot.set_defaults(run=_cmd_plot)
+
+    animate = commands.add_parser("animate", help="an animation of any plan (GIF, and MP4)")
+    _add_plan_arguments(animate)
+    animate.add_argument("--out", default="out", help="output folder (default: ./out)")
+    animate.add_argument("--no-mp4", action="store_true", help="write the GIF only")
+    animate.set_defaults(run=_cmd_animate)
     return parser
 
 

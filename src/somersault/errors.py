@@ -13,6 +13,8 @@ __all__ = [
     "BodyFileError",
     "UnreachableTargetError",
     "NoDriftError",
+    "MissingDependencyError",
+    "require",
 ]
 
 
@@ -53,3 +55,26 @@ class UnreachableTargetError(SomersaultError, ValueError):
 
 class NoDriftError(UnreachableTargetError):
     """The angular momentum is zero, so a drift-driven planner cannot turn the body."""
+
+
+class MissingDependencyError(SomersaultError, ImportError):
+    """An optional dependency is not installed; the message names the extra that provides it."""
+
+    def __init__(self, module: str, extra: str, purpose: str):
+        self.module = module
+        self.extra = extra
+        super().__init__(
+            f"{purpose} needs the Python package {module!r}, which is not installed: "
+            f"install the {extra!r} extra, e.g. pip install 'somersault[{extra}]' "
+            f"(make venv installs every extra)"
+        )
+
+
+def require(module: str, extra: str, purpose: str):
+    """Import an optional dependency, or raise :class:`MissingDependencyError` naming its extra."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingDependencyError(module, extra, purpose) from None

@@ -1,0 +1,240 @@
+"""Figures, animation and `somersault reproduce`: content, layout and the files written."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from PIL import Image
+
+from somersault import simulate
+from somersault.animation import render_frames, write_animation
+from somersault.cli import main
+from somersault.figures import (
+    paper_figures,
+    plot_filmstrip,
+    plot_h_functions,
+    plot_inputs,
+    plot_phase_portrait,
+    plot_regions,
+    plot_states,
+)
+from somersault.report import reproduce
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def simulation(paper_plan):
+    return simulate(paper_plan.body, paper_plan.x0, paper_plan, momentum=70.0,
+                    t_eval=np.linspace(0.0, paper_plan.T, 200))
+
+
+@pytest.fixture(scope="module")
+def figures(paper_plan, simulation):
+    return paper_figures(paper_plan, simulation)
+
+
+def test_fig2_regions_surface_and_the_examples_phase_one(paper_plan):
+    plot = plot_regions(paper_plan)
+    x, y = plot.artists["surface"].get_data()
+    np.testing.assert_array_equal(x, y)
+    assert sorted(label.get_text() for label in plot.artists["labels"]) == [
+        "Reg. 1", "Reg. 2", "Reg. 3", "Reg. 4"]
+    assert len(plot.artists["arrows"]) == 8
+    example = plot.artists["example"]
+    assert example.xyann == (-0.5, 0.0)  # x0 − target
+    assert example.xy == (pytest.approx(paper_plan.eta1), pytest.approx(paper_plan.eta1))
+    assert example.arrow_patch.get_linewidth() > plot.artists["arrows"][0].arrow_patch.get_linewidth()
+    assert "Reg. 2" in plot.artists["example_start"].get_label()
+    assert "[rad]" in plot.ax.get_xlabel() and "[rad]" in plot.ax.get_ylabel()
+    assert "Fig. 2" in plot.ax.get_title()
+
+
+def test_fig3_h_functions_are_the_closed_forms_and_continuous(paper_plan):
+    plot = plot_h_functions(paper_plan)
+    reduced = paper_plan.reduced
+    for name, direction in (("h1", -1), ("h2", 1)):
+        eta, h = plot.artists[name].get_data()
+        assert eta.min() <= -2 * math.pi and eta.max() >= 2 * math.pi
+        np.testing.assert_allclose(h, reduced.h(eta, direction))
+        assert np.max(np.abs(np.diff(h))) < 0.1  # continuous after eq. (17)
+        _, raw = plot.artists[f"{name}_uncorrected"].get_data()
+        assert np.isnan(raw).sum() >= 2  # broken at the jumps, η = ±π
+        assert plot.artists[f"{name}_uncorrected"].get_alpha() < 0.5  # faint
+    assert len(plot.ax.get_legend().get_texts()) == 4
+    assert "Fig. 3" in plot.ax.get_title()
+
+
+def test_fig4_families_manifolds_and_the_planned_path(paper_plan):
+    plot = plot_phase_portrait(paper_plan, constants=np.linspace(-12, 12, 13))
+    assert len(plot.artists["I"]) == len(plot.artists["II"]) == 13
+    for family, direction in (("manifold_I", -1), ("manifold_II", 1)):
+        eta, q3 = plot.artists[family].get_data()
+        np.testing.assert_allclose(q3, paper_plan.reduced.h(eta, direction))
+        assert plot.artists[family].get_linewidth() > plot.artists["I"][0].get_linewidth()
+    eta, q3 = plot.artists["example"].get_data()
+    assert (eta[0], q3[0]) == (pytest.approx(paper_plan.eta1), pytest.approx(paper_plan.q3_t1))
+    assert (eta[-1], q3[-1]) == (pytest.approx(0.0, abs=1e-12), pytest.approx(0.0, abs=1e-12))
+    assert eta.min() == pytest.approx(paper_plan.eta2, abs=1e-2)  # the switch
+    points_eta, _ = plot.artists["points"].get_data()
+    assert points_eta[1] == pytest.approx(paper_plan.eta2, abs=1e-12)
+    assert [t.get_text() for t in plot.artists["point_labels"]] == ["t1", "t2", "T"]
+
+
+def test_fig5a_and_5b_show_the_simulation(paper_plan, simulation):
+    states = plot_states(simulation, switching_times=paper_plan.switching_times)
+    for i, name in enumerate(("q1", "q2", "q3")):
+        t, q = states.artists[name].get_data()
+        np.testing.assert_array_equal(t, simulation.t)
+        np.testing.assert_allclose(q, simulation.x[:, i] - paper_plan.target[i])
+    assert [line.get_xdata()[0] for line in states.artists["switches"]] == list(
+        paper_plan.switching_times)
+    inputs = plot_inputs(simulation, switching_times=paper_plan.switching_times)
+    for i, name in enumerate(("u1", "u2")):
+        _, u = inputs.artists[name].get_data()
+        assert set(np.unique(u)) == {-4.0, 4.0}
+        assert inputs.artists[name].get_drawstyle() == "steps-post"
+    assert "[rad/s]" in inputs.ax.get_ylabel() and "[s]" in inputs.ax.get_xlabel()
+
+
+def test_fig5c_filmstrip_frames_come_from_the_kinematics(paper_plan):
+    plot = plot_filmstrip(paper_plan, frames=7)
+    frames = plot.artists["frames"]
+    assert len(frames) == 7 and len(plot.artists["stamps"]) == 7
+    assert plot.artists["stamps"][-1].get_text().startswith(f"t = {paper_plan.T:.2f} s")
+    # Each frame is drawn about its own CG, and the limbs have the model's lengths.
+    for frame in frames:
+        (x_cg,), (y_cg,) = frame["cg"].get_data()
+        assert y_cg == 0.0
+        arm_x, arm_y = frame["arm"].get_data()
+        assert math.hypot(arm_x[1] - arm_x[0], arm_y[1] - arm_y[0]) == pytest.approx(
+            2 * paper_plan.body.l1)
+    assert "Fig. 5(c)" in plot.ax.get_title()
+
+
+def _text_extents(figure):
+    canvas = FigureCanvasAgg(figure)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    boxes = []
+    for ax in figure.axes:
+        texts = [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts]
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            texts += [tick.label1 for tick in axis.get_major_ticks()
+                      if low <= tick.get_loc() <= high]
+        boxes += [(t.get_text(), t.get_window_extent(renderer)) for t in texts
+                  if t.get_visible() and t.get_text()]
+        legend = ax.get_legend()
+        if legend is not None:
+            boxes.append(("legend", legend.get_window_extent(renderer)))
+    return boxes, figure.bbox
+
+
+@pytest.mark.parametrize("name", ["fig2_regions", "fig3_h_functions", "fig4_phase_portrait",
+                                  "fig5a_states", "fig5b_inputs", "fig5c_filmstrip"])
+def test_no_text_overlaps_and_everything_is_inside_the_figure_at_100_dpi(figures, name):
+    figure = figures[name].figure
+    assert figure.dpi == 100
+    boxes, frame = _text_extents(figure)
+    for text, box in boxes:
+        assert frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1, f"{text!r} sticks out"
+        assert frame.y0 - 1 <= box.y0 and box.y1 <= frame.y1 + 1, f"{text!r} sticks out"
+    for (a, box_a), (b, box_b) in itertools.combinations(boxes, 2):
+        assert not box_a.overlaps(box_b), f"{a!r} overlaps {b!r}"
+
+
+def test_animation_frames_have_time_stamps_and_move(paper_plan):
+    times, images = render_frames(paper_plan, frames=30)
+    assert len(images) == 30 and times[0] == 0.0 and times[-1] == pytest.approx(paper_plan.T)
+    assert images[0].shape == (512, 512, 3) and images[0].dtype == np.uint8
+    assert not np.array_equal(images[0], images[15])
+
+
+def _check_image(path: Path, minimum_bytes: int = 5000):
+    assert path.stat().st_size > minimum_bytes, path
+    with Image.open(path) as image:
+        image.load()
+        assert image.width > 100 and image.height > 100
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    return reproduce(tmp_path_factory.mktemp("out"))
+
+
+def test_reproduce_writes_every_figure_the_animation_and_the_report(reproduced):
+    names = {path.name for path in reproduced.files}
+    for stem in ("fig2_regions", "fig3_h_functions", "fig4_phase_portrait", "fig5a_states",
+                 "fig5b_inputs", "fig5c_filmstrip"):
+        assert {f"{stem}.png", f"{stem}.svg"} <= names
+    folder = reproduced.report.parent
+    for path in folder.glob("*.png"):
+        _check_image(path)
+    for path in folder.glob("*.svg"):
+        assert ElementTree.parse(path).getroot().tag.endswith("svg")
+        assert path.stat().st_size > 10000
+    with Image.open(folder / "animation.gif") as gif:
+        assert gif.n_frames >= 30
+    # imageio-ffmpeg is installed by `make venv`, so the MP4 must be there.
+    mp4 = folder / "animation.mp4"
+    assert mp4.stat().st_size > 10000 and mp4.read_bytes()[4:8] == b"ftyp"
+    assert reproduced.agrees
+
+
+def test_report_has_the_table_and_the_notes(reproduced):
+    text = reproduced.report.read_text()
+    assert "| quantity | paper | computed | difference |" in text
+    for quantity in ("t1 [s] | 0.0625", "t2 [s] | 0.9628", "T [s] | 1.9256", "q3(T) [rad]"):
+        assert quantity in text
+    assert "fitted" in text and "ERRATA" in text
+
+
+def test_plot_and_animate_commands(tmp_path, capsys):
+    args = ["--momentum", "-40", "--u-max", "3", "--x0", "0.3", "-0.2", "1.0",
+            "--target", "0.1", "0.1", "-2.0", "--out", str(tmp_path)]
+    assert main(["plot", *args]) == 0
+    assert len(list(tmp_path.glob("fig*.png"))) == 6
+    assert main(["animate", *args, "--no-mp4"]) == 0
+    with Image.open(tmp_path / "animation.gif") as gif:
+        assert gif.n_frames >= 30
+    assert not (tmp_path / "animation.mp4").exists()
+    out = capsys.readouterr().out
+    assert "animation.gif" in out and "fig4_phase_portrait.png" in out
+    assert main(["plot", *args[:-2], "--u-max", "0", "--out", str(tmp_path)]) == 2
+    assert "u_max must be > 0" in capsys.readouterr().err
+
+
+def test_without_matplotlib_the_message_names_the_extra(tmp_path):
+    code = ("import sys; sys.modules['matplotlib'] = None; "
+            "from somersault.cli import main; sys.exit(main(['reproduce', '--out', sys.argv[1]]))")
+    result = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
+                            text=True, check=False)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and "'figures' extra" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("script", sorted((ROOT / "examples").glob("*.py")), ids=lambda p: p.name)
+def test_examples_run(script, tmp_path):
+    result = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True,
+                            text=True, check=False, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert list(tmp_path.glob("*.png"))
+
+
+def test_there_are_examples():
+    assert len(list((ROOT / "examples").glob("*.py"))) >= 2
+
+
+def test_animation_writer_refuses_too_few_frames(paper_plan, tmp_path):
+    with pytest.raises(ValueError, match="frames must be >= 2"):
+        write_animation(paper_plan, tmp_path, frames=1)
