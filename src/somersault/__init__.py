@@ -16,7 +16,8 @@ Sign conventions and the geometry are drawn in :class:`Body`'s docstring.
 
 Public API
 ----------
-Body, plan, Plan, simulate, Simulation and the error types; the modules
+Body, plan, Plan, simulate, Simulation, verify (an independent physics
+engine, MuJoCo) and the error types; the modules
 :mod:`somersault.dynamics`, :mod:`somersault.kinematics` and
 :mod:`somersault.reduced` hold the model's functions.
 """
@@ -25,12 +26,14 @@ from .body import Body
 from .errors import (
     BodyFileError,
     InvalidInputError,
+    MissingDependencyError,
     NoDriftError,
     SomersaultError,
     UnreachableTargetError,
 )
 from .planners import METHODS, Plan, plan
 from .simulation import Simulation, SimulationError, simulate
+from .verification import Verification, VerificationError, verify
 
 __all__ = [
     "Body",
@@ -45,6 +48,10 @@ __all__ = [
     "UnreachableTargetError",
     "NoDriftError",
     "SimulationError",
+    "verify",
+    "Verification",
+    "VerificationError",
+    "MissingDependencyError",
 ]
 
 __version__ = "0.1.0"

@@ -161,6 +161,42 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from .verification import verify
+
+    the_plan = _make_plan(args)
+    settings = {"accurate": args.accurate, "gravity": args.gravity,
+                "takeoff_velocity": tuple(args.takeoff_velocity)}
+    if args.timestep is not None:
+        settings["timestep"] = args.timestep
+    if args.stiffness is not None:
+        settings["stiffness"] = args.stiffness
+    result = verify(the_plan.body, the_plan, engine=args.engine, **settings)
+    summary = {"method": the_plan.method, "T": the_plan.T, **result.summary()}
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    rows = [
+        ("engine", result.engine),
+        ("method", the_plan.method),
+        ("T [s]", f"{the_plan.T:.6f}"),
+        ("theta_error [rad]", f"{result.theta_error:.3e}   (engine theta(T) - target)"),
+        ("final_error [rad]", " ".join(f"{e:.3e}" for e in result.final_error)),
+        ("momentum_drift", f"{result.momentum_drift:.3e}   (largest relative change)"),
+        ("initial momentum [kg m^2/s]", f"{result.initial_momentum:.9g}"),
+        ("joint_tracking_error [rad]", f"{result.joint_tracking_error:.3e}"),
+        ("drive_lag [rad]", f"{result.drive_lag:.3e}   (eq. 2 along the engine's joints - plan)"),
+        ("model_discrepancy [rad]", f"{result.model_discrepancy:.3e}   (engine - eq. 2, same joints)"),
+        ("simulated theta error [rad]", f"{result.simulated_theta_error:.3e}"),
+        ("steps, wall time", f"{result.steps}, {result.wall_time:.3f} s"),
+        ("settings", ", ".join(f"{k}={v}" for k, v in result.settings.items()
+                               if k in ("timestep", "stiffness", "damping_ratio", "gravity",
+                                        "takeoff_velocity", "integrator", "min_inertia"))),
+    ]
+    _print_table(rows)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``somersault`` command."""
     parser = _Parser(prog="somersault",
@@ -172,6 +208,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan_arguments(plan_parser)
     plan_parser.add_argument("--json", action="store_true", help="print one JSON object")
     plan_parser.set_defaults(run=_cmd_plan)
+
+    verify_parser = commands.add_parser(
+        "verify", help="run a plan in an independent physics engine (MuJoCo) and compare")
+    verify_parser.add_argument("--engine", default="mujoco", choices=["mujoco"],
+                               help="physics engine (default: mujoco)")
+    _add_plan_arguments(verify_parser)
+    verify_parser.add_argument("--accurate", action="store_true",
+                               help="the accurate setting (0.2 ms steps, stiffer servo)")
+    verify_parser.add_argument("--gravity", action="store_true",
+                               help="gravity 9.81 m/s^2 on (the rotation must not change)")
+    verify_parser.add_argument("--takeoff-velocity", type=float, nargs=2, default=(0.0, 0.0),
+                               metavar=("VX", "VZ"), help="velocity of the CG at t = 0, m/s")
+    verify_parser.add_argument("--timestep", type=float, help="largest engine step, s")
+    verify_parser.add_argument("--stiffness", type=float, help="servo bandwidth, rad/s")
+    verify_parser.add_argument("--json", action="store_true", help="print one JSON object")
+    verify_parser.set_defaults(run=_cmd_verify)
 
     reproduce = commands.add_parser(
         "reproduce", help="the paper's example: every figure, the animation and report.md")

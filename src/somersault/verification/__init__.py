@@ -1,0 +1,153 @@
+"""Check a planned motion in an independent physics engine.
+
+:func:`verify` runs a plan in an engine nobody here wrote (MuJoCo, the
+``mujoco`` extra) and compares where the body ends up with the target and
+with this package's own simulation. Engines register by name, as planning
+methods do; the engine modules import their back end lazily.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..body import Body
+from ..errors import InvalidInputError, SomersaultError
+
+__all__ = ["verify", "Verification", "VerificationError", "ENGINES"]
+
+
+class VerificationError(SomersaultError):
+    """The engine run failed or diverged, or its result disagrees with the model beyond the drive's lag."""
+
+
+@dataclass(frozen=True)
+class Verification:
+    """What an engine made of a plan.
+
+    Attributes
+    ----------
+    engine : str
+    theta_error : float
+        The engine's body angle at T minus the target angle (rad).
+    final_error : ndarray, shape (3,)
+        The engine's (ψ1, ψ2, θ) at T minus the target (rad).
+    momentum_drift : float
+        Largest change of the angular momentum about the CG during the
+        motion, relative to its initial value (or, for a plan with P0 = 0, to
+        I_max·u_max).
+    initial_momentum : float
+        The engine's angular momentum about the CG at t = 0 (kg·m²/s).
+    joint_tracking_error : float
+        Largest |ψ_engine(t) − ψ_plan(t)| over the run (rad).
+    simulated_theta_error : float
+        θ(T) of :func:`somersault.simulate` (DOP853 on eq. 3) minus the target.
+    drive_lag : float
+        θ(T) predicted by eq. (2) along the engine's *own* joint motion,
+        minus the simulated θ(T): what the drive's imperfect tracking costs.
+    model_discrepancy : float
+        Largest |θ_engine(t) − θ_eq2(t)| over the run, where θ_eq2 integrates
+        eq. (2) along the engine's joint motion: physics against the model.
+    settings : dict
+        The settings used.
+    steps : int
+        Number of engine steps.
+    wall_time : float
+        Seconds the engine run took.
+    t : ndarray, shape (N,)
+        Times of the recorded engine states (s).
+    qpos : ndarray, shape (N, 5)
+        Engine coordinates: CG-free base position (x, z), θ, ψ1, ψ2.
+    cg : ndarray, shape (N, 2)
+        Position of the system CG in the vertical plane (x, z) (m).
+    """
+
+    engine: str
+    theta_error: float
+    final_error: NDArray
+    momentum_drift: float
+    initial_momentum: float
+    joint_tracking_error: float
+    simulated_theta_error: float
+    drive_lag: float
+    model_discrepancy: float
+    settings: dict[str, Any]
+    steps: int
+    wall_time: float
+    t: NDArray = field(repr=False)
+    qpos: NDArray = field(repr=False)
+    cg: NDArray = field(repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar results and settings as plain Python values (for JSON)."""
+        return {
+            "engine": self.engine,
+            "theta_error": self.theta_error,
+            "final_error": [float(e) for e in self.final_error],
+            "momentum_drift": self.momentum_drift,
+            "initial_momentum": self.initial_momentum,
+            "joint_tracking_error": self.joint_tracking_error,
+            "simulated_theta_error": self.simulated_theta_error,
+            "drive_lag": self.drive_lag,
+            "model_discrepancy": self.model_discrepancy,
+            "steps": self.steps,
+            "wall_time": self.wall_time,
+            "settings": dict(self.settings),
+        }
+
+
+def _mujoco_engine(*args, **kwargs):
+    from .mujoco_engine import run
+
+    return run(*args, **kwargs)
+
+
+ENGINES: dict[str, Callable[..., Verification]] = {"mujoco": _mujoco_engine}
+"""Engine name → function ``run(body, plan, **settings) -> Verification``."""
+
+
+def verify(body: Body, plan, *, engine: str = "mujoco", **settings) -> Verification:
+    """Run ``plan`` in an independent physics engine and compare.
+
+    Parameters
+    ----------
+    body : Body
+        Must be the body the plan was made for.
+    plan
+        Any plan (with ``arcs``, ``x(t)``, ``x0``, ``target``, ``momentum``,
+        ``body``), from any planning method.
+    engine : str, default ``"mujoco"``
+        A name in :data:`ENGINES`.
+    **settings
+        Engine settings; for MuJoCo see
+        :class:`somersault.verification.mujoco_engine.MujocoSettings`
+        (``accurate=True`` selects the documented accurate setting).
+
+    Returns
+    -------
+    Verification
+
+    Raises
+    ------
+    InvalidInputError
+        An unknown engine, a plan for another body, bad settings.
+    MissingDependencyError
+        The engine's package is not installed (the message names the extra).
+    VerificationError
+        The run failed or diverged (with the engine's warning), or the engine
+        and this package's simulation disagree by more than the drive's lag.
+    """
+    if not isinstance(body, Body):
+        raise InvalidInputError("body", body, "must be a somersault.Body")
+    if getattr(plan, "body", None) != body:
+        raise InvalidInputError("plan", type(plan).__name__,
+                                f"was made for a different body ({getattr(plan, 'body', None)!r}), "
+                                f"not for {body!r}")
+    try:
+        run = ENGINES[engine]
+    except KeyError:
+        raise InvalidInputError("engine", engine, f"must be one of {sorted(ENGINES)}") from None
+    return run(body, plan, **settings)
