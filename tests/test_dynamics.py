@@ -9,7 +9,7 @@ from hypothesis import given
 from scipy.optimize import minimize
 from hypothesis import strategies as st
 
-from somersault import Body, simulate
+from somersault import simulate
 from somersault.dynamics import (
     body_rate,
     inertia_bounds,

@@ -8,8 +8,8 @@ integrates each arc on its own, so no solver step straddles a switch.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,16 +39,23 @@ class Arc:
     t_start, t_end : float
         The arc's interval (s), ``t_start <= t_end``.
     u : (float, float)
-        Joint rates (ψ̇1, ψ̇2) on the arc (rad/s).
+        Joint rates (ψ̇1, ψ̇2) on the arc (rad/s); on an arc with a ``law``,
+        their values at the arc's start.
     kind : (str, str)
-        Per joint: ``"+"`` (at +u_max), ``"-"`` (at −u_max), ``"0"`` (at rest)
-        or ``"interior"`` (strictly inside the bounds).
+        Per joint: ``"+"`` (at +u_max), ``"-"`` (at −u_max), ``"0"`` (at rest),
+        ``"interior"`` (strictly inside the bounds) or ``"singular"`` (following
+        a singular-arc law).
+    law : callable, optional
+        ``law(t, x) -> (u1, u2)``: the joint rates as a function of time and
+        state, for arcs on which they are not constant.
     """
 
     t_start: float
     t_end: float
     u: tuple[float, float]
     kind: tuple[str, str]
+    law: Callable[[float, NDArray], NDArray] | None = field(default=None, repr=False,
+                                                            compare=False)
 
     @property
     def duration(self) -> float:
@@ -56,7 +63,13 @@ class Arc:
         return self.t_end - self.t_start
 
     def input(self, t: float, x: NDArray) -> NDArray:
-        """The arc's joint rates, shape (2,), whatever ``t`` and ``x`` (the simulation's signature)."""
+        """The arc's joint rates at state ``x``, shape (2,) (the simulation's signature).
+
+        Constant ``u`` unless the arc has a ``law`` (a singular arc), in which
+        case ``law(t, x)``.
+        """
+        if self.law is not None:
+            return np.asarray(self.law(t, x), dtype=float)
         return np.array(self.u)
 
 

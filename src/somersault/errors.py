@@ -14,6 +14,7 @@ __all__ = [
     "UnreachableTargetError",
     "NoDriftError",
     "MissingDependencyError",
+    "OptimizationError",
     "require",
 ]
 
@@ -55,6 +56,10 @@ class UnreachableTargetError(SomersaultError, ValueError):
 
 class NoDriftError(UnreachableTargetError):
     """The angular momentum is zero, so a drift-driven planner cannot turn the body."""
+
+
+class OptimizationError(SomersaultError):
+    """An optimiser did not converge, or its answer failed the independent simulation check."""
 
 
 class MissingDependencyError(SomersaultError, ImportError):

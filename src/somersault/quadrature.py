@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .body import Body
 
-__all__ = ["ORDER", "panel_count", "body_rotation"]
+__all__ = ["ORDER", "panel_width", "panel_count", "composite_rule", "body_rotation"]
 
 ORDER = 20
 """Number of Gauss–Legendre nodes per panel."""
@@ -76,7 +76,7 @@ def body_rotation(body: Body, psi_start: tuple[float, float], u: tuple[float, fl
     if panels is None:
         longest = float(duration) if scalar else float(np.max(duration, initial=0.0))
         panels = panel_count(body, max(abs(u[0]), abs(u[1])), longest)
-    nodes, weights = _composite_rule(panels)
+    nodes, weights = composite_rule(panels)
     u1, u2 = float(u[0]), float(u[1])
     psi1, psi2 = float(psi_start[0]), float(psi_start[1])
     # θ̇ = (m0 P0 + (m0 J1 + b) u1 + (m0 J2 + c) u2) / (m0 Ja + a), eq. (2) with
@@ -109,7 +109,7 @@ def body_rotation(body: Body, psi_start: tuple[float, float], u: tuple[float, fl
 
 
 @lru_cache(maxsize=64)
-def _composite_rule(panels: int) -> tuple[NDArray, NDArray]:
+def composite_rule(panels: int) -> tuple[NDArray, NDArray]:
     """Nodes (as rows 1 and t on [0, 1]) and weights of the composite rule.
 
     Returns

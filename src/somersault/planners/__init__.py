@@ -12,6 +12,7 @@ from .._validation import finite_scalar, finite_vector, positive_scalar
 from ..errors import InvalidInputError
 from ._registry import METHODS, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang")
+from . import time_optimal  # noqa: F401  (registers "time-optimal"; imports CasADi lazily)
 from .bang_bang import Plan
 
 __all__ = ["plan", "Plan", "METHODS", "register"]

@@ -67,7 +67,7 @@ def phase_one(q1: float, q2: float, u_max: float) -> tuple[int, float, float]:
         ``(q1 + q2) / 2`` (rad), where they meet it.
     """
     gap = q2 - q1
-    return (gap > 0) - (gap < 0), abs(gap) / (2.0 * u_max), 0.5 * (q1 + q2)
+    return int(gap > 0) - int(gap < 0), abs(gap) / (2.0 * u_max), 0.5 * (q1 + q2)
 
 
 def initial_region(q1: float, q2: float) -> int:

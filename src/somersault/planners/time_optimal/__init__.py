@@ -1,0 +1,319 @@
+r"""Time-optimal reorientation: the fastest motion within |ψ̇i| <= u_m, found exactly.
+
+The problem is eq. (3) with free final time T, fixed initial state and fixed
+absolute target (or shifted by whole turns with ``modulo_2pi``):
+minimise T subject to ẋ = f(x) + G(x)u, |u1|, |u2| <= u_m.
+
+Pontryagin's principle (H = λ0 + λ1 u1 + λ2 u2 + λ3 (γ1 + γ2 u1 + γ3 u2))
+makes each joint bang-bang on its own, ``u_i = −u_m sign σ_i`` with the
+switching functions ``σ1 = λ1 + λ3 γ2``, ``σ2 = λ2 + λ3 γ3``, and λ3 constant
+(θ is cyclic). On a singular arc of joint 2 (σ2 ≡ 0) while joint 1 is at
+``u1 = ±u_m``, differentiating σ2 once gives
+
+    σ̇2 = −λ3 (∂γ1/∂ψ2 + u1 (∂γ2/∂ψ2 − ∂γ3/∂ψ1)) = −λ3 g2(ψ)
+
+so the arc runs along the curve g2(ψ) = 0 of the shape plane, and
+differentiating again gives the singular-arc law ``u2 = −u1 (∂g2/∂ψ1)/(∂g2/∂ψ2)``;
+for joint 1, ``g1 = ∂γ1/∂ψ1 + u2 (∂γ3/∂ψ1 − ∂γ2/∂ψ2)`` and
+``u1 = −u2 (∂g1/∂ψ2)/(∂g1/∂ψ1)``.
+
+The method, in three steps:
+
+1. **Reference transcription** (:func:`transcribe`): direct multiple
+   shooting with CasADi and IPOPT on N equal intervals (RK4, piecewise
+   constant controls), from several initial guesses (the two-switch plan
+   where it exists, the four two-arc sign patterns, seeded random inputs);
+   the best converged solution is kept.
+2. **Structure** (:func:`detect_structure`): per joint, runs of ``+u_m``,
+   ``−u_m`` and interior values; a run of interior values longer than two
+   intervals is a singular arc, a shorter one a switch inside its interval.
+3. **Refinement** (:func:`refine`): switching-time optimisation by shooting
+   over the exact piecewise dynamics (on bang arcs the joint angles are linear
+   and θ is the composite Gauss–Legendre rule of the two-switch planner; on
+   singular arcs RK4 with steps of at most 5 ms follows the singular-arc law,
+   starting on its curve g = 0), solved with IPOPT. The returned control is exactly
+   piecewise constant, or follows the singular law.
+
+The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
+and by an independent :func:`~somersault.simulate`; a motion that does not
+land within 1e-7 rad raises :class:`OptimizationError`. Requires the
+``optimal`` extra (CasADi).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ...body import Body
+from ...controls import Arc, evaluate_arcs
+from ...errors import InvalidInputError, OptimizationError
+from ...quadrature import body_rotation
+from .._registry import register
+from ._model import free_joints, symbolic_model
+from .pontryagin import PontryaginCheck, pontryagin_check
+from .refinement import build_arcs, refine, refine_piecewise, sub_arcs
+from .structure import detect_structure, structure_of, structure_text
+from .transcription import Transcription, transcribe
+
+__all__ = [
+    "TimeOptimalPlan",
+    "Transcription",
+    "PontryaginCheck",
+    "OptimizationError",
+    "plan_time_optimal",
+    "transcribe",
+    "detect_structure",
+    "refine",
+    "refine_piecewise",
+    "pontryagin_check",
+]
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+SIMULATION_TOLERANCE = 1e-7
+"""rad: the largest final error, by independent simulation, of a returned motion."""
+
+
+FINE_INTERVAL = 0.02
+"""s: the longest interval of the transcription whose structure is refined."""
+"""s: the longest RK4 step of the refinement's shooting on singular arcs."""
+
+
+@dataclass(frozen=True)
+class TimeOptimalPlan:
+    """The minimum-time motion: arcs per joint at ±u_max or on singular arcs.
+
+    Attributes
+    ----------
+    body, x0, target, momentum, u_max
+        As for :class:`~somersault.Plan`; ``target`` is the state reached (its
+        angle shifted by ``turns`` whole turns with ``modulo_2pi``).
+    T : float
+        The minimum time (s).
+    arcs : tuple of Arc
+        Contiguous arcs covering [0, T], each with a kind per joint (``"+"``,
+        ``"-"`` or ``"singular"``); singular arcs carry their feedback law.
+    turns : int
+    transcription : Transcription
+        The transcription whose structure was refined (warm-started from
+        ``coarse_transcription``).
+    coarse_transcription : Transcription
+        The multi-start transcription that picked the local optimum.
+    refinement_status : str
+        IPOPT's status of the switching-time refinement.
+    singular_arcs : str
+        ``"law"`` if the singular arcs follow the singular-arc law exactly,
+        ``"piecewise"`` if the law's refinement did not converge and they have
+        the piecewise constant rates of the direct refinement, ``"none"``
+        without singular arcs.
+    pontryagin : PontryaginCheck
+    final_error : ndarray, shape (3,)
+        Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
+    solve_time : float
+        Seconds for transcription, refinement and checks.
+    """
+
+    method: ClassVar[str] = "time-optimal"
+
+    body: Body
+    x0: tuple[float, float, float]
+    target: tuple[float, float, float]
+    momentum: float
+    u_max: float
+    T: float
+    arcs: tuple[Arc, ...]
+    turns: int
+    transcription: Transcription = field(repr=False)
+    coarse_transcription: Transcription = field(repr=False)
+    refinement_status: str
+    singular_arcs: str
+    pontryagin: PontryaginCheck = field(repr=False)
+    final_error: NDArray = field(repr=False)
+    solve_time: float
+    _trajectory: Any = field(repr=False, compare=False, default=None)
+
+    @property
+    def requested_target(self) -> tuple[float, float, float]:
+        """The target as asked for, before any whole-turn shift."""
+        return (self.target[0], self.target[1], self.target[2] - _TWO_PI * self.turns)
+
+    @property
+    def switching_times(self) -> tuple[float, ...]:
+        """Times at which any joint's arc changes (s)."""
+        return tuple(arc.t_start for arc in self.arcs[1:])
+
+    def x(self, t: ArrayLike) -> NDArray:
+        """The motion's state at time(s) ``t`` in [0, T]: shape (3,) or (N, 3).
+
+        Joint angles are piecewise linear and θ a quadrature of eq. (2) on the
+        bang arcs; singular arcs are integrated once (DOP853) with dense output.
+        """
+        return _evaluate_trajectory(self, t)
+
+    def u(self, t: ArrayLike) -> NDArray:
+        """Joint rates at time(s) ``t`` (rad/s): shape (2,) or (N, 2), right-continuous."""
+        t_array = np.asarray(t, dtype=float)
+        rates = np.atleast_2d(evaluate_arcs(self.arcs, t_array)).astype(float).copy()
+        times = np.atleast_1d(t_array)
+        for arc in self.arcs:
+            if arc.law is None:
+                continue
+            inside = (times >= arc.t_start) & ((times < arc.t_end) | (arc is self.arcs[-1]))
+            for i in np.flatnonzero(inside):
+                rates[i] = arc.law(times[i], self.x(times[i]))
+        return rates[0] if t_array.ndim == 0 else rates
+
+
+def _evaluate_trajectory(plan: TimeOptimalPlan, t: ArrayLike) -> NDArray:
+    t = np.asarray(t, dtype=float)
+    times = np.atleast_1d(t)
+    if times.size and (np.any(~np.isfinite(times)) or times.min() < 0 or times.max() > plan.T):
+        raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {plan.T}] s")
+    out = np.empty(times.shape + (3,))
+    pieces = plan._trajectory
+    for index, (kind, arc, start, dense) in enumerate(pieces):
+        last = index == len(pieces) - 1
+        inside = (times >= arc.t_start) & ((times <= arc.t_end) if last else (times < arc.t_end))
+        if not np.any(inside):
+            continue
+        local = times[inside] - arc.t_start
+        if kind == "bang":
+            out[inside, 0] = start[0] + arc.u[0] * local
+            out[inside, 1] = start[1] + arc.u[1] * local
+            out[inside, 2] = start[2] + body_rotation(plan.body, start[:2], arc.u, plan.momentum,
+                                                      local)
+        else:
+            out[inside] = dense(times[inside]).T
+    return out[0] if t.ndim == 0 else out
+
+
+def _candidate_turns(x0, target, modulo_2pi: bool) -> list[int]:
+    if not modulo_2pi:
+        return [0]
+    centre = math.floor((x0[2] - target[2]) / _TWO_PI)
+    return [centre - 1, centre, centre + 1, centre + 2]
+
+
+@register("time-optimal")
+def plan_time_optimal(body: Body, x0: tuple[float, float, float],
+                      target: tuple[float, float, float], *, u_max: float, momentum: float,
+                      modulo_2pi: bool = False, intervals: int = 30,
+                      fine_intervals: int = 120, seed: int = 0) -> TimeOptimalPlan:
+    """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
+
+    Parameters
+    ----------
+    intervals : int
+        Intervals of the coarse multi-start transcription that picks the best
+        local optimum (default 30).
+    fine_intervals : int
+        Intervals of the transcription, warm-started from the coarse one,
+        whose switching structure is refined (default 120, more for motions
+        longer than 120 × :data:`FINE_INTERVAL`).
+    seed : int
+        Seed of its random initial guesses.
+
+    Raises
+    ------
+    OptimizationError
+        No convergence (with IPOPT's status) or a motion that fails the
+        simulation check.
+    """
+    from ...simulation import simulate  # noqa: PLC0415  (the independent check)
+
+    start = time.perf_counter()
+    model = symbolic_model(body, float(momentum))
+    best = None
+    failures = []
+    for turns in _candidate_turns(x0, target, modulo_2pi):
+        shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
+        try:
+            transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
+                                       intervals=intervals, seed=seed)
+        except OptimizationError as error:
+            failures.append(str(error))
+            continue
+        if best is None or transcription.T < best[1].T:
+            best = (turns, transcription, shifted)
+    if best is None:
+        raise OptimizationError("; ".join(failures))
+    turns, coarse, shifted = best
+    # The coarse grid finds the best basin; a finer one started from it resolves
+    # short arcs (singular arcs of a few hundredths of a second) for the structure.
+    fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
+    transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
+                               intervals=fine, warm_start=coarse)
+    structure = detect_structure(transcription, u_max)
+    failures = []
+    for refined in _refinements(body, x0, shifted, structure, transcription, u_max, momentum,
+                                failures):
+        arcs, pieces = build_arcs(body, model, refined, x0, u_max, momentum)
+        T = float(sum(arc.duration for arc in arcs))
+        provisional = TimeOptimalPlan(
+            body=body, x0=tuple(x0), target=tuple(shifted), momentum=momentum, u_max=u_max,
+            T=T, arcs=arcs, turns=turns, transcription=transcription,
+            coarse_transcription=coarse, refinement_status=refined.status,
+            singular_arcs=refined.singular if any(
+                "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
+            pontryagin=None, final_error=np.zeros(3), solve_time=0.0, _trajectory=pieces)
+        simulation = simulate(body, x0, provisional, momentum=momentum, target=shifted)
+        error = float(np.max(np.abs(simulation.final_error)))
+        if error <= SIMULATION_TOLERANCE:
+            break
+        failures.append(f"the refined motion ({refined.singular} on singular arcs) fails the "
+                        f"simulation check: final error {error:.3e} rad > "
+                        f"{SIMULATION_TOLERANCE:.0e} (IPOPT status {refined.status!r})")
+    else:
+        raise OptimizationError("no refinement of the time-optimal structure "
+                                f"{structure_text([k for k, _ in structure])} passed: "
+                                + "; ".join(failures))
+    check = pontryagin_check(provisional, refined.terminal_multipliers,
+                             refined.entry_multipliers)
+    return dataclasses.replace(provisional, pontryagin=check, final_error=simulation.final_error,
+                               solve_time=time.perf_counter() - start)
+
+
+def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):
+    """Refined answers to try, best first (a generator; failures are collected).
+
+    First the exact switching-time refinement (the singular-arc law on
+    singular arcs). If it fails on a structure with singular arcs, the
+    structured transcription (free arc durations, piecewise constant rates on
+    the singular arcs), then the exact refinement once more from its answer.
+    """
+    try:
+        yield refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
+    except OptimizationError as error:
+        failures.append(str(error))
+    if not any(free_joints(kinds) for kinds, _ in structure):
+        return
+    try:
+        piecewise = refine_piecewise(body, x0, target, structure, transcription, u_max=u_max,
+                                     momentum=momentum)
+    except OptimizationError as error:
+        failures.append(str(error))
+        return
+    # The structure again, from the structured transcription's own rates: it
+    # resolves what the uniform grid blurred (a short bang arc at the end, a
+    # singular arc that is really a rest).
+    sub = sub_arcs(piecewise, u_max)
+    edges = np.concatenate([[0.0], np.cumsum([duration for _, duration, _, _ in sub])])
+    polished = [(kinds, duration) for kinds, duration in
+                structure_of(edges, np.array([rates for _, _, _, rates in sub]), u_max)
+                if duration > 1e-6]
+    try:
+        law = refine(body, x0, target, polished, u_max=u_max, momentum=momentum)
+        if law.durations.sum() <= piecewise.durations.sum() * (1 + 1e-9):
+            yield law
+    except OptimizationError as error:
+        failures.append(str(error))
+    yield piecewise

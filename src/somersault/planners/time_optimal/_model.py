@@ -1,0 +1,146 @@
+"""The model of eq. (3) in CasADi: dynamics, costate, switching functions, singular-arc laws."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+from ...body import Body
+from ...errors import require
+
+__all__ = ["casadi_module", "SymbolicModel", "symbolic_model", "arc_rate", "free_joints",
+           "arc_functions"]
+
+
+def casadi_module():
+    return require("casadi", "optimal", "the time-optimal method")
+
+
+# -- the model in CasADi --------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SymbolicModel:
+    """CasADi functions of the model for one body, momentum and speed bound."""
+
+    rhs: Any  # (x, u) -> ẋ
+    augmented: Any  # (x, λ, u) -> (ẋ, λ̇ = −(∂ẋ/∂x)ᵀ λ, H − 1 = λᵀ ẋ, σ1, σ2)
+    gammas: Any  # ψ -> (γ1, γ2, γ3)
+    singular: tuple[Any, Any]  # joint j: (ψ, u_other) -> (g_j, u_j singular)
+    double_singular: Any  # ψ -> (u1, u2) with both joints singular
+    drift_gradient: Any  # ψ -> ∇γ1, which vanishes where the body rests on a singular arc
+
+
+@lru_cache(maxsize=32)
+def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
+    ca = casadi_module()
+    k = body.coefficients
+    rows = k.matrix
+    psi = ca.SX.sym("psi", 2)
+    c1, c2, c12 = ca.cos(psi[0]), ca.cos(psi[1]), ca.cos(psi[0] - psi[1])
+    # a, b, c over (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)): the rows of inertia_matrix.
+    a, b, c = (row[0] + row[1] * c1 + row[2] * c2 + row[3] * c12 for row in rows.tolist())
+    denominator = k.m0 * k.Ja + a
+    gamma = ca.vertcat(k.m0 * momentum / denominator, (k.m0 * body.J1 + b) / denominator,
+                       (k.m0 * body.J2 + c) / denominator)  # eq. (2), ERRATA §2
+    gammas = ca.Function("gammas", [psi], [gamma])
+    x = ca.SX.sym("x", 3)
+    u = ca.SX.sym("u", 2)
+    g = gammas(x[:2])
+    xdot = ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])
+    rhs = ca.Function("rhs", [x, u], [xdot])
+    lam = ca.SX.sym("lam", 3)
+    augmented = ca.Function("augmented", [x, lam, u], [
+        ca.vertcat(xdot, -ca.mtimes(ca.jacobian(xdot, x).T, lam)),
+        ca.dot(lam, xdot),
+        ca.vertcat(lam[0] + lam[2] * g[1], lam[1] + lam[2] * g[2]),  # σ1, σ2
+    ])
+    dgamma = ca.jacobian(gamma, psi)  # rows γ1..γ3, columns ψ1, ψ2
+    curl = dgamma[1, 1] - dgamma[2, 0]  # ∂γ2/∂ψ2 − ∂γ3/∂ψ1
+    other = ca.SX.sym("u_other")
+    singular = []
+    for j in (0, 1):
+        # σ̇_j = −λ3 g_j(ψ): g1 = ∂γ1/∂ψ1 − curl·u2, g2 = ∂γ1/∂ψ2 + curl·u1.
+        gj = dgamma[0, j] + (curl * other if j == 1 else -curl * other)
+        grad = ca.jacobian(gj, psi)
+        # ġ_j = ∂g/∂ψ_j u_j + ∂g/∂ψ_other u_other = 0
+        law = -grad[1 - j] * other / grad[j]
+        singular.append(ca.Function(f"singular{j + 1}", [psi, other], [gj, law]))
+    # Both singular: g1 = g2 = 0 for any ψ, u1 = −(∂γ1/∂ψ2)/curl, u2 = (∂γ1/∂ψ1)/curl:
+    # the joints follow a level curve of the drift γ1 (and rest where γ1 is extremal).
+    double = ca.Function("double_singular", [psi], [ca.vertcat(-dgamma[0, 1] / curl,
+                                                              dgamma[0, 0] / curl)])
+    drift_gradient = ca.Function("drift_gradient", [psi], [dgamma[0, :].T])
+    return SymbolicModel(rhs=rhs, augmented=augmented, gammas=gammas, singular=tuple(singular),
+                     double_singular=double, drift_gradient=drift_gradient)
+
+
+# -- step 1: the reference transcription ------------------------------------------
+
+
+def arc_rate(model, ca, state, kinds, u_max):
+    """(u, g): the joint rates on an arc of these kinds at ``state``, and the singular g.
+
+    ``g`` is the condition g_j(ψ) = 0 of a single singular joint (None for bang
+    arcs and for arcs on which both joints are singular, where the law makes
+    both g vanish identically).
+    """
+    bang = [u_max if kind == "+" else -u_max if kind == "-" else None for kind in kinds]
+    if bang[0] is not None and bang[1] is not None:
+        return ca.vertcat(bang[0], bang[1]), None
+    if kinds == ("0", "0"):
+        return ca.vertcat(0.0, 0.0), None  # resting where ∇γ1 = 0 (the law's 0/0)
+    if bang[0] is None and bang[1] is None:
+        return model.double_singular(state[:2]), None
+    j = 0 if bang[0] is None else 1
+    g, law = model.singular[j](state[:2], bang[1 - j])
+    rates = [law, bang[1]] if j == 0 else [bang[0], law]
+    return ca.vertcat(*rates), g
+
+
+def free_joints(kinds) -> list[int]:
+    return [j for j in (0, 1) if kinds[j] not in ("+", "-")]
+
+
+@lru_cache(maxsize=64)
+def arc_functions(model: SymbolicModel, arc_kinds: tuple[str, str], u_max: float,
+                   piecewise: bool):
+    """CasADi functions of an arc with a singular joint (or two).
+
+    ``step(x, h, v) -> x``: one RK4 step, the free joints following the
+    singular-arc law, or, ``piecewise``, the constant rates ``v``.
+    ``rates(x, v) -> (entry, free rates)``: the entry condition (g = 0 for
+    one singular joint, ∇γ1 = 0 for a rest, nothing piecewise) and the free
+    joints' rates, to be kept within ±u_max.
+    """
+    ca = casadi_module()
+    free = free_joints(arc_kinds)
+    x = ca.SX.sym("x", 3)
+    h = ca.SX.sym("h")
+    v = ca.SX.sym("v", len(free))
+
+    def rates(state):
+        if not piecewise:
+            rate, _ = arc_rate(model, ca, state, arc_kinds, u_max)
+            return rate
+        out = [u_max if k == "+" else -u_max for k in arc_kinds]
+        for index, j in enumerate(free):
+            out[j] = v[index]
+        return ca.vertcat(*out)
+
+    k1 = model.rhs(x, rates(x))
+    k2 = model.rhs(x + 0.5 * h * k1, rates(x + 0.5 * h * k1))
+    k3 = model.rhs(x + 0.5 * h * k2, rates(x + 0.5 * h * k2))
+    k4 = model.rhs(x + h * k3, rates(x + h * k3))
+    step = ca.Function("arc_step", [x, h, v], [x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)])
+    if piecewise:
+        entry = ca.SX(0, 1)
+    elif arc_kinds == ("0", "0"):
+        entry = model.drift_gradient(x[:2])
+    else:
+        _, g = arc_rate(model, ca, x, arc_kinds, u_max)
+        entry = ca.SX(0, 1) if g is None else g
+    rate = rates(x)
+    rate_of = ca.Function("arc_rates", [x, v], [entry, ca.vertcat(*[rate[j] for j in free])])
+    return step, rate_of

@@ -1,0 +1,257 @@
+"""Step 3: the exact switching times, and the arcs of the motion they give."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from ...body import Body
+from ...controls import Arc, joint_kind
+from ...errors import OptimizationError
+from ...quadrature import body_rotation, composite_rule, panel_count
+from ._model import arc_functions, arc_rate, casadi_module, free_joints, symbolic_model
+from .structure import structure_text
+from .transcription import Transcription
+
+__all__ = ["Refined", "refine", "refine_piecewise", "sub_arcs", "build_arcs"]
+
+
+SUBSTEP = 5e-3
+
+
+PIECE = 0.01
+"""s: the longest interval of the structured transcription."""
+
+
+@dataclass(frozen=True)
+class Refined:
+    durations: NDArray
+    kinds: tuple[tuple[str, str], ...]
+    status: str
+    terminal_multipliers: NDArray
+    entry_multipliers: NDArray
+    solve_time: float
+    singular: str  # "law" or "piecewise"
+    controls: tuple[NDArray | None, ...]  # per arc, "piecewise": (pieces, free joints) rates
+
+
+def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) -> Refined:
+    """Switching-time optimisation over the exact piecewise dynamics (see the module docstring).
+
+    Single shooting over the arcs: the variables are the arcs' durations; on
+    bang arcs the joint angles are linear and θ is the Gauss–Legendre rule of
+    the two-switch planner, on singular arcs RK4 follows the singular-arc law
+    from an entry on its curve (a rest from a stationary point of γ1).
+
+    Parameters
+    ----------
+    structure : list of ((str, str), float)
+        Arcs' kinds and initial durations (s), as from :func:`detect_structure`.
+
+    Raises
+    ------
+    OptimizationError
+        IPOPT did not converge (with its status).
+    """
+    ca = casadi_module()
+    model = symbolic_model(body, float(momentum))
+    kinds = tuple(kind for kind, _ in structure)
+    durations = ca.MX.sym("durations", len(kinds))
+    state = ca.MX(ca.DM(np.asarray(x0, float)))
+    entry, bounds_rate = [], []
+    for index, (arc_kinds, guess) in enumerate(structure):
+        tau = durations[index]
+        free = free_joints(arc_kinds)
+        if not free:
+            rate = np.array([u_max if k == "+" else -u_max for k in arc_kinds])
+            nodes, weights = composite_rule(panel_count(body, u_max, 1.5 * guess + 1e-3))
+            psi = ca.repmat(state[:2], 1, nodes.shape[1]) + ca.DM(rate) @ ca.DM(nodes[1:2]) * tau
+            gamma = model.gammas.map(nodes.shape[1])(psi)
+            theta_rate = gamma[0, :] + rate[0] * gamma[1, :] + rate[1] * gamma[2, :]
+            state = ca.vertcat(state[0] + rate[0] * tau, state[1] + rate[1] * tau,
+                               state[2] + tau * ca.mtimes(theta_rate, ca.DM(weights)))
+            continue
+        step, rate_of = arc_functions(model, arc_kinds, u_max, False)
+        substeps = max(4, math.ceil(guess / SUBSTEP))
+        none = ca.DM.zeros(len(free), substeps)
+        g_entry, _ = rate_of(state, none[:, 0])
+        # Leaving a rest (∇γ1 = 0 there) the entry condition is implied or
+        # degenerate; imposing it again would make the constraints dependent.
+        after_rest = index > 0 and kinds[index - 1] == ("0", "0")
+        if g_entry.numel() and not after_rest:
+            entry.append(g_entry)
+        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps), none)
+        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory),
+                                             ca.DM.zeros(len(free), substeps + 1))
+        bounds_rate.append(ca.vec(rates))
+        state = trajectory[:, -1]
+    constraints = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry, *bounds_rate)
+    n_equal = 3 + int(sum(e.numel() for e in entry))
+    n_rate = constraints.numel() - n_equal
+    solver = ca.nlpsol("refinement", "ipopt",
+                       {"x": durations, "f": ca.sum1(durations), "g": constraints},
+                       {"print_time": False,
+                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 300,
+                                  "tol": 1e-13, "constr_viol_tol": 1e-13,
+                                  "hessian_approximation": "limited-memory"}})
+    lower_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)])
+    upper_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)])
+    start = time.perf_counter()
+    solution = solver(x0=np.array([d for _, d in structure]), lbx=0.0, ubx=np.inf,
+                      lbg=lower_g, ubg=upper_g)
+    elapsed = time.perf_counter() - start
+    status = solver.stats()["return_status"]
+    if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+        raise OptimizationError(f"the switching-time refinement (singular-arc law) did not "
+                                f"converge: IPOPT status {status!r} for the structure "
+                                f"{structure_text(kinds)}")
+    multipliers = np.asarray(solution["lam_g"]).ravel()
+    return Refined(durations=np.asarray(solution["x"]).ravel(), kinds=kinds, status=status,
+                    terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:n_equal],
+                    solve_time=elapsed, singular="law", controls=(None,) * len(kinds))
+
+
+def refine_piecewise(body: Body, x0, target, structure, transcription: Transcription, *,
+                     u_max: float, momentum: float) -> Refined:
+    """The structure as a transcription with free arc durations (the robust fallback).
+
+    Each arc of the structure gets its own equal intervals (at most
+    :data:`PIECE` long), whose lengths follow the arc's free duration: the
+    switching times are exact, the bang joints are fixed at ±u_max, and a
+    singular joint takes a free constant rate on each of its arc's intervals.
+    Started from ``transcription``.
+    """
+    ca = casadi_module()
+    model = symbolic_model(body, float(momentum))
+    kinds = tuple(kind for kind, _ in structure)
+    counts = [max(2, math.ceil(duration / PIECE)) for _, duration in structure]
+    N, K, substeps = sum(counts), len(kinds), 2
+    owner = np.repeat(np.arange(K), counts)
+    spread = np.zeros((K, N))
+    spread[owner, np.arange(N)] = 1.0 / (np.array(counts)[owner] * substeps)
+    x = ca.SX.sym("x", 3)
+    u = ca.SX.sym("u", 2)
+    h = ca.SX.sym("h")
+    state = x
+    for _ in range(substeps):
+        k1 = model.rhs(state, u)
+        k2 = model.rhs(state + 0.5 * h * k1, u)
+        k3 = model.rhs(state + 0.5 * h * k2, u)
+        k4 = model.rhs(state + h * k3, u)
+        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    step = ca.Function("step", [x, u, h], [state])
+    X = ca.MX.sym("X", 3, N + 1)
+    U = ca.MX.sym("U", 2, N)
+    durations = ca.MX.sym("durations", K)
+    following = step.map(N)(X[:, :-1], U, ca.mtimes(durations.T, ca.DM(spread)))
+    constraints = ca.vertcat(X[:, 0] - ca.DM(np.asarray(x0, float)),
+                             ca.vec(X[:, 1:] - following),
+                             X[:, -1] - ca.DM(np.asarray(target, float)))
+    solver = ca.nlpsol("structured", "ipopt",
+                       {"x": ca.veccat(X, U, durations), "f": ca.sum1(durations),
+                        "g": constraints},
+                       {"print_time": False,
+                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
+                                  "tol": 1e-12}})
+    lower_u, upper_u = np.full((2, N), -u_max), np.full((2, N), u_max)
+    for i, k in enumerate(owner):
+        for j in (0, 1):
+            if kinds[k][j] == "+":
+                lower_u[j, i] = upper_u[j, i] = u_max
+            elif kinds[k][j] == "-":
+                lower_u[j, i] = upper_u[j, i] = -u_max
+    times = np.concatenate([[0.0], np.cumsum([d / n for (_, d), n in zip(structure, counts)
+                                              for _ in range(n)])])
+    grid = np.linspace(0.0, transcription.T, transcription.intervals + 1)
+    X0 = np.array([np.interp(times, grid, transcription.x[:, i]) for i in range(3)])
+    middle = 0.5 * (times[:-1] + times[1:])
+    U0 = transcription.u[np.minimum((middle / transcription.T * transcription.intervals)
+                                    .astype(int), transcription.intervals - 1)].T
+    U0 = np.clip(U0, lower_u, upper_u)
+    w0 = np.concatenate([X0.ravel(order="F"), U0.ravel(order="F"), [d for _, d in structure]])
+    n_x = 3 * (N + 1)
+    lower = np.concatenate([np.full(n_x, -np.inf), lower_u.ravel(order="F"), np.zeros(K)])
+    upper = np.concatenate([np.full(n_x, np.inf), upper_u.ravel(order="F"), np.full(K, np.inf)])
+    start = time.perf_counter()
+    solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0)
+    elapsed = time.perf_counter() - start
+    status = solver.stats()["return_status"]
+    if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+        raise OptimizationError(f"the structured transcription did not converge: IPOPT status "
+                                f"{status!r} for the structure {structure_text(kinds)}")
+    w = np.asarray(solution["x"]).ravel()
+    U_opt = w[n_x:n_x + 2 * N].reshape(N, 2)
+    controls, first = [], 0
+    for k, n in enumerate(counts):
+        free = free_joints(kinds[k])
+        controls.append(U_opt[first:first + n][:, free] if free else None)
+        first += n
+    multipliers = np.asarray(solution["lam_g"]).ravel()
+    return Refined(durations=w[-K:], kinds=kinds, status=status,
+                    terminal_multipliers=multipliers[-3:], entry_multipliers=np.zeros(0),
+                    solve_time=elapsed, singular="piecewise", controls=tuple(controls))
+
+
+def arc_law(model, arc_kinds, u_max):
+    """The singular-arc law (t, x) -> (u1, u2), NumPy in and out."""
+    ca = casadi_module()
+    x = ca.SX.sym("x", 3)
+    rate, _ = arc_rate(model, ca, x, arc_kinds, u_max)
+    law = ca.Function("law", [x], [rate])
+
+    def rates(t: float, state: NDArray) -> NDArray:
+        return np.asarray(law(np.asarray(state, float))).ravel()
+
+    return rates
+
+
+def sub_arcs(refined: Refined, u_max: float):
+    """(kinds, duration, law-or-None, constant rates) per arc; piecewise arcs split per piece."""
+    out = []
+    for duration, kinds, controls in zip(refined.durations, refined.kinds, refined.controls):
+        if duration <= 0.0:
+            continue
+        fixed = np.array([u_max if k == "+" else -u_max if k == "-" else 0.0 for k in kinds])
+        free = free_joints(kinds)
+        if controls is not None:  # piecewise: constant rates on equal pieces
+            for row in controls:
+                rates = fixed.copy()
+                rates[free] = row
+                out.append((kinds, duration / len(controls), False, rates))
+        else:
+            out.append((kinds, duration, bool(free) and kinds != ("0", "0"), fixed))
+    return out
+
+
+def build_arcs(body: Body, model, refined: Refined, x0, u_max: float, momentum: float):
+    """Arcs with their start states, integrating singular-law arcs once (dense output)."""
+    from ...dynamics import rhs as model_rhs  # noqa: PLC0415
+
+    arcs, pieces = [], []
+    t, state = 0.0, np.asarray(x0, float)
+    for kinds, duration, follows_law, rates in sub_arcs(refined, u_max):
+        law = arc_law(model, kinds, u_max) if follows_law else None
+        if law is not None:
+            rates = law(t, state)
+        kind = tuple("singular" if k == "S" else "0" if k == "0" else joint_kind(r, u_max)
+                     for k, r in zip(kinds, rates))
+        arc = Arc(t, t + duration, (float(rates[0]), float(rates[1])), kind, law)
+        if law is None:
+            end = state + np.array([rates[0] * duration, rates[1] * duration, 0.0])
+            end[2] = state[2] + float(body_rotation(body, state[:2], rates, momentum, duration))
+            pieces.append(("bang", arc, state.copy(), None))
+        else:
+            solution = solve_ivp(lambda time_, y, law=law: model_rhs(body, y, law(time_, y),
+                                                                     momentum),
+                                 (t, t + duration), state, method="DOP853", rtol=1e-13,
+                                 atol=1e-14, dense_output=True)
+            end = solution.y[:, -1]
+            pieces.append(("singular", arc, state.copy(), solution.sol))
+        arcs.append(arc)
+        t, state = t + duration, end
+    return tuple(arcs), tuple(pieces)

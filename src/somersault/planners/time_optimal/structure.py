@@ -1,0 +1,149 @@
+"""Step 2: the switching structure of a transcription, per joint and as global arcs."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .transcription import Transcription
+
+__all__ = ["detect_structure", "structure_of", "merged", "structure_text"]
+
+
+def _joint_runs(values: NDArray, edges: NDArray, u_max: float, tolerance: float):
+    """Per joint: runs (kind, t_start, t_end) with kind "+", "-", "S" or "0", switches placed.
+
+    ``values`` (N,) are one joint's rates on the intervals between ``edges`` (N + 1,).
+    """
+    labels = np.where(values >= u_max * (1 - tolerance), "+",
+                      np.where(values <= -u_max * (1 - tolerance), "-", "i"))
+    runs = []  # (label, first interval, one past the last)
+    start = 0
+    for i in range(1, len(labels) + 1):
+        if i == len(labels) or labels[i] != labels[start]:
+            runs.append([labels[start], start, i])
+            start = i
+    arcs: list[list] = []  # [kind, t_start, t_end]
+    for index, (label, first, last) in enumerate(runs):
+        if label != "i":
+            arcs.append([label, edges[first], edges[last]])
+            continue
+        if last - first > 3 and edges[last] - edges[first] > 0.01 * edges[-1]:  # singular
+            # Split into moving (S) and resting (0) parts: a joint may slow down
+            # along its singular curve and then hold a posture.
+            still = np.abs(values[first:last]) < 0.02 * u_max
+            piece = first
+            for i in range(first + 1, last + 1):
+                if i == last or still[i - first] != still[piece - first]:
+                    arcs.append(["0" if still[piece - first] and i - piece > 1 else "S",
+                                 edges[piece], edges[i]])
+                    piece = i
+            continue
+        # A switch inside a short run of interior values: place it where the
+        # run's mean rate puts it, between the neighbouring bang values.
+        before = runs[index - 1][0] if index > 0 else None
+        after = runs[index + 1][0] if index + 1 < len(runs) else None
+        t0, t1 = edges[first], edges[last]
+        if before in "+-" and after in "+-" and before != after and before is not None:
+            u_b = u_max if before == "+" else -u_max
+            u_a = -u_b
+            widths = np.diff(edges[first:last + 1])
+            mean = float(np.dot(values[first:last], widths) / widths.sum())
+            switch = t0 + (t1 - t0) * (mean - u_a) / (u_b - u_a)
+            arcs[-1][2] = switch
+            arcs.append([after, switch, t1])
+        elif arcs:
+            arcs[-1][2] = t1  # a blip: the neighbour goes on
+        else:
+            arcs.append([after if after in ("+", "-") else "S", t0, t1])
+    merged: list[list] = []
+    for arc in arcs:
+        if merged and merged[-1][0] == arc[0]:
+            merged[-1][2] = arc[2]
+        else:
+            merged.append(arc)
+    return [(str(kind), float(a), float(b)) for kind, a, b in merged]
+
+
+def detect_structure(transcription: Transcription, u_max: float, *, tolerance: float = 1e-3):
+    """The switching structure of a transcription: global arcs with a kind per joint.
+
+    Returns
+    -------
+    list of ((str, str), float)
+        ((kind of joint 1, kind of joint 2), duration guess in s), kinds ``"+"``,
+        ``"-"``, ``"S"`` (singular) or ``("0", "0")`` (both joints at rest, at a
+        stationary point of the drift γ1: the doubly singular arc of a tuck held).
+    """
+    edges = np.linspace(0.0, transcription.T, transcription.intervals + 1)
+    return structure_of(edges, transcription.u, u_max, tolerance=tolerance)
+
+
+def structure_of(edges: NDArray, u: NDArray, u_max: float, *, tolerance: float = 1e-3):
+    """The switching structure of piecewise constant rates ``u`` (N, 2) on intervals ``edges`` (N + 1,).
+
+    See :func:`detect_structure`.
+    """
+    per_joint = [_joint_runs(u[:, j], edges, u_max, tolerance) for j in (0, 1)]
+    times = sorted({float(edges[0]), float(edges[-1]),
+                    *(run[1] for runs in per_joint for run in runs)})
+    structure = []
+    for a, b in zip(times[:-1], times[1:]):
+        if b - a <= 1e-12:
+            continue
+        middle = 0.5 * (a + b)
+        kinds = tuple(next(run[0] for run in runs if run[1] <= middle <= run[2])
+                      for runs in per_joint)
+        # Both joints still: a rest at a stationary point of the drift γ1. One
+        # joint still beside a bang or singular one: an ordinary singular arc.
+        if kinds != ("0", "0"):
+            kinds = tuple("S" if kind == "0" else kind for kind in kinds)
+        structure.append([kinds, b - a])
+    shortest = 3.0 * float(np.median(np.diff(edges)))
+    return merged(_without_singular_fragments(merged(structure), shortest))
+
+
+def merged(structure):
+    out = []
+    for kinds, duration in structure:
+        if out and out[-1][0] == kinds:
+            out[-1][1] += duration
+        else:
+            out.append([kinds, duration])
+    return out
+
+
+def _without_singular_fragments(structure, shortest: float):
+    """Absorb singular arcs shorter than ``shortest`` into a neighbour.
+
+    They are where the grid smears a switch next to a singular arc (a joint
+    reaching its rest a few intervals before the other, say); as arcs of their
+    own they would impose a spurious entry condition. The neighbour chosen is
+    the one whose kinds differ from the fragment's in fewer joints (then the
+    longer one).
+    """
+    structure = [list(arc) for arc in structure]
+    while True:
+        fragments = [i for i, (kinds, duration) in enumerate(structure)
+                     if duration < shortest and any(k in "S0" for k in kinds)
+                     and len(structure) > 1]
+        if not fragments:
+            return [(tuple(kinds), duration) for kinds, duration in merged(structure)]
+        i = min(fragments, key=lambda i: structure[i][1])
+        kinds = structure[i][0]
+        neighbours = [j for j in (i - 1, i + 1) if 0 <= j < len(structure)]
+        j = min(neighbours, key=lambda j: (sum(a != b for a, b in zip(structure[j][0], kinds)),
+                                           -structure[j][1]))
+        structure[j][1] += structure[i][1]
+        del structure[i]
+        structure = merged(structure)
+
+
+# -- step 3: the refinement ------------------------------------------------------------
+
+
+def structure_text(kinds) -> str:
+    return " | ".join(f"({a},{b})" for a, b in kinds)
+
+
+# -- the plan -------------------------------------------------------------------------

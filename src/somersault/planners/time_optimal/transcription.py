@@ -1,0 +1,193 @@
+"""Step 1: direct transcription with CasADi and IPOPT, from several initial guesses."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...body import Body
+from ...errors import OptimizationError, UnreachableTargetError
+from ._model import casadi_module, symbolic_model
+
+__all__ = ["Transcription", "transcribe"]
+
+
+@dataclass(frozen=True)
+class Transcription:
+    """A direct transcription's answer.
+
+    Attributes
+    ----------
+    intervals : int
+        N, the number of equal control intervals.
+    T : float
+        Its minimum time (s).
+    u : ndarray, shape (N, 2)
+        Control on each interval (rad/s).
+    x : ndarray, shape (N + 1, 3)
+        States at the interval boundaries (rad).
+    status : str
+        IPOPT's return status of the best run.
+    guess : str
+        Name of the initial guess that gave the best run.
+    runs : tuple of (str, float, str)
+        (guess, T, status) of every run.
+    solve_time : float
+        Seconds, all runs together.
+    """
+
+    intervals: int
+    T: float
+    u: NDArray = field(repr=False)
+    x: NDArray = field(repr=False)
+    status: str
+    guess: str
+    runs: tuple[tuple[str, float, str], ...]
+    solve_time: float
+
+
+@lru_cache(maxsize=16)
+def _transcription_solver(body: Body, momentum: float, u_max: float, intervals: int,
+                          substeps: int):
+    ca = casadi_module()
+    model = symbolic_model(body, momentum)
+    x = ca.SX.sym("x", 3)
+    u = ca.SX.sym("u", 2)
+    h = ca.SX.sym("h")
+    state = x
+    for _ in range(substeps):  # RK4
+        k1 = model.rhs(state, u)
+        k2 = model.rhs(state + 0.5 * h * k1, u)
+        k3 = model.rhs(state + 0.5 * h * k2, u)
+        k4 = model.rhs(state + h * k3, u)
+        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    step = ca.Function("step", [x, u, h], [state])
+    X = ca.MX.sym("X", 3, intervals + 1)
+    U = ca.MX.sym("U", 2, intervals)
+    T = ca.MX.sym("T")
+    p = ca.MX.sym("p", 6)  # x0, target
+    h_all = ca.repmat(T / (intervals * substeps), 1, intervals)
+    following = step.map(intervals)(X[:, :-1], U, h_all)
+    constraints = ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:])
+    solver = ca.nlpsol("transcription", "ipopt",
+                       {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
+                       {"print_time": False,
+                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
+                                  "tol": 1e-9}})
+    n = 3 * (intervals + 1) + 2 * intervals + 1
+    lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+    lower[3 * (intervals + 1):-1] = -u_max
+    upper[3 * (intervals + 1):-1] = u_max
+    lower[-1] = 1e-4
+    return solver, lower, upper
+
+
+def _initial_guesses(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
+                     seed: int = 0):
+    """(name, U (2, N), X (3, N+1), T) initial guesses for the transcription."""
+    from ..bang_bang import plan_bang_bang  # noqa: PLC0415  (a sibling method)
+
+    x0, target = np.asarray(x0, float), np.asarray(target, float)
+    line = np.linspace(x0, target, intervals + 1).T
+    guesses = []
+    T_guess = 1.0 + np.max(np.abs(target[:2] - x0[:2])) / u_max
+    if momentum != 0.0:
+        try:
+            two_switch = plan_bang_bang(body, tuple(x0), tuple(target), u_max=u_max,
+                                        momentum=momentum)
+        except UnreachableTargetError:
+            two_switch = None
+        if two_switch is not None and two_switch.T > 0:
+            t = np.linspace(0.0, two_switch.T, intervals + 1)
+            middle = 0.5 * (t[:-1] + t[1:])
+            guesses.append(("two-switch plan", two_switch.u(middle).T, two_switch.x(t).T,
+                            two_switch.T))
+            T_guess = two_switch.T
+    half = intervals // 2
+    for s1 in (1.0, -1.0):
+        for s2 in (1.0, -1.0):
+            U = np.empty((2, intervals))
+            U[0, :half], U[0, half:] = s1 * u_max, -s1 * u_max
+            U[1, :half], U[1, half:] = s2 * u_max, -s2 * u_max
+            guesses.append((f"two arcs ({'+' if s1 > 0 else '-'}{'-' if s1 > 0 else '+'}, "
+                            f"{'+' if s2 > 0 else '-'}{'-' if s2 > 0 else '+'})", U, line, T_guess))
+    rng = np.random.default_rng(seed)
+    for index in range(2):
+        guesses.append((f"random {index}", rng.uniform(-u_max, u_max, (2, intervals)), line,
+                        T_guess * rng.uniform(0.8, 1.2)))
+    return guesses
+
+
+def _resampled(transcription: Transcription, intervals: int):
+    """A transcription's answer on a finer grid, as an initial guess (name, U, X, T)."""
+    coarse = transcription.intervals
+    fine_t = (np.arange(intervals) + 0.5) / intervals
+    U = transcription.u[np.minimum((fine_t * coarse).astype(int), coarse - 1)].T
+    grid = np.linspace(0.0, 1.0, coarse + 1)
+    X = np.array([np.interp(np.linspace(0.0, 1.0, intervals + 1), grid, transcription.x[:, i])
+                  for i in range(3)])
+    return (f"{transcription.guess}, refined from N = {coarse}", U, X, transcription.T)
+
+
+def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
+               substeps: int = 2, guesses: int | None = None, seed: int = 0,
+               warm_start: Transcription | None = None) -> Transcription:
+    """Minimum-time direct transcription from several initial guesses (CasADi, IPOPT).
+
+    Parameters
+    ----------
+    body, x0, target, u_max, momentum
+        As for :func:`somersault.plan` (``target`` absolute).
+    intervals : int
+        N equal control intervals; RK4 with ``substeps`` steps on each.
+    guesses : int, optional
+        Use only the first ``guesses`` initial guesses (default: all, up to 7).
+    seed : int
+        Seed of the random guesses.
+    warm_start : Transcription, optional
+        Start from this (coarser) answer alone instead of the initial guesses.
+
+    Raises
+    ------
+    OptimizationError
+        No run converged (the message lists each run's IPOPT status).
+    """
+    solver, lower, upper = _transcription_solver(body, float(momentum), float(u_max),
+                                                 int(intervals), int(substeps))
+    if warm_start is not None:
+        candidates = [_resampled(warm_start, intervals)]
+    else:
+        candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
+    if guesses is not None:
+        candidates = candidates[:guesses]
+    parameters = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
+    runs, best = [], None
+    start = time.perf_counter()
+    for name, U, X, T in candidates:
+        w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
+        solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0, p=parameters)
+        status = solver.stats()["return_status"]
+        w = np.asarray(solution["x"]).ravel()
+        runs.append((name, float(w[-1]), status))
+        if status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and (
+                best is None or w[-1] < best[1][-1]):
+            best = (name, w, status)
+    elapsed = time.perf_counter() - start
+    if best is None:
+        raise OptimizationError(
+            "the transcription did not converge from any initial guess: "
+            + "; ".join(f"{name}: {status}" for name, _, status in runs))
+    name, w, status = best
+    n_x = 3 * (intervals + 1)
+    return Transcription(
+        intervals=intervals, T=float(w[-1]),
+        u=w[n_x:n_x + 2 * intervals].reshape(intervals, 2),
+        x=w[:n_x].reshape(intervals + 1, 3), status=status, guess=name, runs=tuple(runs),
+        solve_time=elapsed)
+
+
+# -- step 2: the switching structure ------------------------------------------------
