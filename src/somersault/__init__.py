@@ -28,6 +28,7 @@ from .errors import (
     InvalidInputError,
     MissingDependencyError,
     NoDriftError,
+    OptimizationError,
     SomersaultError,
     UnreachableTargetError,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "Verification",
     "VerificationError",
     "MissingDependencyError",
+    "OptimizationError",
 ]
 
 __version__ = "0.1.0"

@@ -52,31 +52,6 @@ def _make_plan(args: argparse.Namespace):
                 modulo_2pi=args.modulo_2pi, method=args.method)
 
 
-def _plan_summary(the_plan, final_error) -> dict:
-    summary = {
-        "method": the_plan.method,
-        "sequence": the_plan.sequence,
-        "region": the_plan.region,
-        "t1": the_plan.t1,
-        "t2": the_plan.t2,
-        "T": the_plan.T,
-        "eta1": the_plan.eta1,
-        "eta2": the_plan.eta2,
-        "q3_t1": the_plan.q3_t1,
-        "x0": list(the_plan.x0),
-        "target": list(the_plan.target),
-        "turns": the_plan.turns,
-        "momentum": the_plan.momentum,
-        "u_max": the_plan.u_max,
-        "arcs": [{"t_start": arc.t_start, "t_end": arc.t_end, "u": list(arc.u),
-                  "kind": list(arc.kind)} for arc in the_plan.arcs],
-        "alternatives": [{"sequence": alt.sequence, "T": alt.T, "t2": alt.t2, "eta2": alt.eta2,
-                          "turns": alt.turns} for alt in the_plan.alternatives],
-        "final_error": [float(e) for e in final_error],
-    }
-    return summary
-
-
 def _print_table(rows: Sequence[tuple[str, str]]) -> None:
     width = max(len(name) for name, _ in rows)
     for name, value in rows:
@@ -86,13 +61,24 @@ def _print_table(rows: Sequence[tuple[str, str]]) -> None:
 def _cmd_plan(args: argparse.Namespace) -> int:
     the_plan = _make_plan(args)
     simulation = simulate(the_plan.body, the_plan.x0, the_plan, momentum=the_plan.momentum)
-    summary = _plan_summary(the_plan, simulation.final_error)
+    summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
     if args.json:
         print(json.dumps(summary))
         return 0
+    if the_plan.method == "bang-bang":
+        rows = _two_switch_rows(the_plan)
+    else:
+        rows = _time_optimal_rows(the_plan)
+    rows.append(("final error, simulated [rad]",
+                 " ".join(f"{e:.3e}" for e in simulation.final_error)))
+    _print_table(rows)
+    return 0
+
+
+def _two_switch_rows(the_plan) -> list[tuple[str, str]]:
     order = {"-+": "(-u_m, -u_m) then (+u_m, +u_m)", "+-": "(+u_m, +u_m) then (-u_m, -u_m)"}
     rows = [
-        ("method", summary["method"]),
+        ("method", the_plan.method),
         ("sequence", f"{the_plan.sequence}   {order[the_plan.sequence]}"),
         ("region of x0 (Fig. 2)", str(the_plan.region)),
         ("t1 [s]", f"{the_plan.t1:.6f}"),
@@ -106,10 +92,30 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     ]
     for alternative in the_plan.alternatives:
         rows.append((f"alternative {alternative.sequence}", f"T = {alternative.T:.6f} s"))
-    rows.append(("final error, simulated [rad]",
-                 " ".join(f"{e:.3e}" for e in simulation.final_error)))
-    _print_table(rows)
-    return 0
+    return rows
+
+
+def _time_optimal_rows(the_plan) -> list[tuple[str, str]]:
+    check = the_plan.pontryagin
+    rows = [
+        ("method", the_plan.method),
+        ("T [s]", f"{the_plan.T:.6f}"),
+        ("transcription T [s]", f"{the_plan.transcription.T:.6f} "
+                                f"(N = {the_plan.transcription.intervals})"),
+        ("target [rad]", " ".join(f"{v:.6f}" for v in the_plan.target)
+         + (f"   ({the_plan.turns:+d} turns)" if the_plan.turns else "")),
+        ("singular arcs", the_plan.singular_arcs),
+        ("Pontryagin", f"{'holds' if check.holds else 'does not hold'} to {check.tolerance:g} "
+                       f"(|H| {check.hamiltonian:.1e}, sign {check.sign_violation:.1e}, "
+                       f"switches {check.switch_residual:.1e}, "
+                       f"singular {check.singular_residual:.1e})"),
+        ("solve time [s]", f"{the_plan.solve_time:.3f}"),
+    ]
+    for index, arc in enumerate(the_plan.arcs):
+        rows.append((f"arc {index + 1} [s]", f"{arc.t_start:.6f} .. {arc.t_end:.6f}   "
+                                           f"u = ({arc.u[0]:+.3f}, {arc.u[1]:+.3f})   "
+                                           f"{arc.kind[0]}, {arc.kind[1]}"))
+    return rows
 
 
 def _presentation(purpose: str):

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import InvalidInputError
 
-__all__ = ["Arc", "joint_kind", "evaluate_arcs"]
+__all__ = ["Arc", "joint_kind", "evaluate_arcs", "arcs_summary"]
 
 
 def joint_kind(rate: float, u_max: float) -> str:
@@ -102,3 +102,18 @@ def evaluate_arcs(arcs: Sequence[Arc], t: ArrayLike) -> NDArray:
     values = np.array([arc.u for arc in active])
     index = np.searchsorted(switches, t_array, side="right")
     return values[index]
+
+
+def arcs_summary(arcs: Sequence[Arc], state_at=None) -> list[dict]:
+    """Arcs as plain dicts for JSON: ``t_start``, ``t_end``, ``u`` (at the start), ``u_end``, ``kind``.
+
+    ``state_at(t)`` gives the state for arcs with a law (to evaluate ``u_end``).
+    """
+    out = []
+    for arc in arcs:
+        end = arc.u
+        if arc.law is not None and state_at is not None:
+            end = tuple(float(v) for v in arc.input(arc.t_end, state_at(arc.t_end)))
+        out.append({"t_start": arc.t_start, "t_end": arc.t_end, "u": [float(v) for v in arc.u],
+                    "u_end": [float(v) for v in end], "kind": list(arc.kind)})
+    return out

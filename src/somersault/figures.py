@@ -35,7 +35,9 @@ __all__ = [
     "plot_inputs",
     "plot_filmstrip",
     "draw_body",
+    "plot_comparison",
     "paper_figures",
+    "motion_figures",
 ]
 
 #: Colours used throughout: arm, leg, body, and the two families of arcs.
@@ -347,6 +349,75 @@ def plot_filmstrip(plan, *, frames: int = 12, simulation: Simulation | None = No
     return Plot(ax.figure, ax, {"frames": figures, "stamps": stamps})
 
 
+# -- methods compared ---------------------------------------------------------
+
+
+def plot_comparison(plans: dict[str, Any], *, samples: int = 400,
+                    figure: Figure | None = None) -> Plot:
+    """Several motions between the same states: states and inputs on shared time axes, shape paths.
+
+    Parameters
+    ----------
+    plans : dict
+        Label → plan (any method), all from the same ``x0`` to the same target.
+    figure : Figure, optional
+        Drawn into (a new 11 × 7 inch figure by default).
+
+    Returns
+    -------
+    Plot
+        ``ax`` is the shape-plane axes; ``artists`` holds per label the lines
+        ``"psi1"``, ``"psi2"``, ``"theta"``, ``"u1"``, ``"u2"``, ``"path"``, and
+        ``"axes"`` the four axes.
+    """
+    figure = figure or Figure(figsize=(11.0, 7.0), dpi=100, layout="constrained")
+    grid = figure.add_gridspec(3, 2, width_ratios=(1.5, 1.0))
+    joints_ax = figure.add_subplot(grid[0, 0])
+    theta_ax = figure.add_subplot(grid[1, 0], sharex=joints_ax)
+    inputs_ax = figure.add_subplot(grid[2, 0], sharex=joints_ax)
+    shape_ax = figure.add_subplot(grid[:, 1])
+    artists: dict[str, Any] = {"axes": (joints_ax, theta_ax, inputs_ax, shape_ax)}
+    styles = ("-", "--", ":", "-.")
+    colours = ("tab:red", "tab:blue", "tab:green", "tab:purple")
+    for index, (label, plan) in enumerate(plans.items()):
+        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+                              t_eval=np.linspace(0.0, plan.T, samples))
+        t, x, u = simulation.t, simulation.x, simulation.u
+        style, colour = styles[index % 4], colours[index % 4]
+        lines = {
+            "psi1": joints_ax.plot(t, x[:, 0], style, color=colour, lw=1.6,
+                                   label=f"ψ1, {label}")[0],
+            "psi2": joints_ax.plot(t, x[:, 1], style, color=colour, lw=0.9, alpha=0.6,
+                                   label=f"ψ2, {label}")[0],
+            "theta": theta_ax.plot(t, x[:, 2], style, color=colour, lw=1.6,
+                                   label=f"{label}, T = {plan.T:.4f} s")[0],
+            "u1": inputs_ax.plot(t, u[:, 0], style, color=colour, lw=1.6,
+                                 label=f"u1, {label}")[0],
+            "u2": inputs_ax.plot(t, u[:, 1], style, color=colour, lw=0.9, alpha=0.6,
+                                 label=f"u2, {label}")[0],
+            "path": shape_ax.plot(x[:, 0], x[:, 1], style, color=colour, lw=1.8,
+                                  label=label)[0],
+        }
+        shape_ax.plot([x[0, 0]], [x[0, 1]], "o", color=colour, ms=5)
+        shape_ax.plot([x[-1, 0]], [x[-1, 1]], "s", color=colour, ms=5)
+        artists[label] = lines
+    joints_ax.set_ylabel("joint angle [rad]")
+    theta_ax.set_ylabel("body angle θ [rad]")
+    inputs_ax.set_ylabel("joint rate [rad/s]")
+    inputs_ax.set_xlabel("time t [s]")
+    for ax in (joints_ax, theta_ax, inputs_ax):
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0.0)
+    joints_ax.tick_params(labelbottom=False)
+    theta_ax.tick_params(labelbottom=False)
+    shape_ax.set_xlabel("ψ1 [rad]")
+    shape_ax.set_ylabel("ψ2 [rad]")
+    shape_ax.set_aspect("equal", adjustable="datalim")
+    shape_ax.set_title("paths in the shape plane (o start, ■ end)", fontsize=10)
+    shape_ax.legend(loc="best", fontsize=8)
+    figure.suptitle("Time-optimal and two-switch motions compared (simulated)")
+    return Plot(figure, shape_ax, artists)
+
+
 # -- all of them ---------------------------------------------------------------
 
 
@@ -365,3 +436,37 @@ def paper_figures(plan: Plan, simulation: Simulation | None = None) -> dict[str,
         "fig5b_inputs": plot_inputs(simulation, switching_times=switches),
         "fig5c_filmstrip": plot_filmstrip(plan),
     }
+
+
+def motion_figures(plan, simulation: Simulation | None = None) -> dict[str, Plot]:
+    """The figures that make sense for ``plan``'s method.
+
+    A two-switch plan gets :func:`paper_figures`. Any other motion gets its
+    states, inputs and filmstrip (the Fig. 5 panels), and a comparison with the
+    two-switch plan between the same states where that exists.
+    """
+    if plan.method == "bang-bang":
+        return paper_figures(plan, simulation)
+    from .errors import UnreachableTargetError  # noqa: PLC0415
+    from .planners import plan as make_plan  # noqa: PLC0415
+
+    if simulation is None:
+        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+                              t_eval=np.linspace(0.0, plan.T, 400))
+    switches = plan.switching_times
+    figures = {
+        "states": plot_states(simulation, switching_times=switches),
+        "inputs": plot_inputs(simulation, switching_times=switches),
+        "filmstrip": plot_filmstrip(plan),
+    }
+    for name, key in (("states", "Fig. 5(a)"), ("inputs", "Fig. 5(b)"), ("filmstrip", "Fig. 5(c)")):
+        ax = figures[name].ax
+        ax.set_title(ax.get_title().replace(key, f"{plan.method}, as {key}"), fontsize=10)
+    try:
+        two_switch = make_plan(plan.body, plan.x0, plan.target, u_max=plan.u_max,
+                               momentum=plan.momentum)
+    except UnreachableTargetError:
+        two_switch = None
+    if two_switch is not None:
+        figures["comparison"] = plot_comparison({plan.method: plan, "two-switch": two_switch})
+    return figures

@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from .animation import write_animation
-from .figures import paper_figures
+from .figures import motion_figures
 from .paper import EXAMPLE, Comparison, PaperExample, compare_with_paper
 from .simulation import Simulation, simulate
 
@@ -23,17 +23,21 @@ __all__ = ["write_figures", "write_animation", "reproduce", "Reproduction", "rep
 
 def write_figures(plan, out_dir: str | Path, *, simulation: Simulation | None = None,
                   formats: Sequence[str] = ("png", "svg")) -> list[Path]:
-    """Draw Figs. 2–5(c) for a two-switch ``plan`` and save each in every format.
+    """Draw the figures of ``plan`` (:func:`~somersault.figures.motion_figures`) in every format.
+
+    A two-switch plan gets Figs. 2–5(c) (``fig2_regions.png`` and so on); a
+    motion of another method its states, inputs, filmstrip and a comparison
+    with the two-switch plan.
 
     Returns
     -------
     list of Path
-        The files written, ``fig2_regions.png`` and so on.
+        The files written.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, plot in paper_figures(plan, simulation).items():
+    for name, plot in motion_figures(plan, simulation).items():
         for extension in formats:
             path = out_dir / f"{name}.{extension}"
             plot.figure.savefig(path, dpi=100)

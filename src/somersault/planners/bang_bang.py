@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..body import Body
-from ..controls import Arc, evaluate_arcs, joint_kind
+from ..controls import Arc, arcs_summary, evaluate_arcs, joint_kind
 from ..errors import InvalidInputError, NoDriftError, UnreachableTargetError
 from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
@@ -167,6 +167,19 @@ class Plan:
             Arc(times[i], times[i + 1], u, (joint_kind(u[0], u_m), joint_kind(u[1], u_m)))
             for i, u in enumerate(inputs)
         )
+
+    def summary(self) -> dict:
+        """The plan as plain values (for JSON): switching times, arcs, alternatives."""
+        return {
+            "method": self.method, "sequence": self.sequence, "region": self.region,
+            "t1": self.t1, "t2": self.t2, "T": self.T, "eta1": self.eta1, "eta2": self.eta2,
+            "q3_t1": self.q3_t1, "x0": list(self.x0), "target": list(self.target),
+            "turns": self.turns, "momentum": self.momentum, "u_max": self.u_max,
+            "arcs": arcs_summary(self.arcs),
+            "alternatives": [{"sequence": alt.sequence, "T": alt.T, "t2": alt.t2,
+                              "eta2": alt.eta2, "turns": alt.turns}
+                             for alt in self.alternatives],
+        }
 
     # -- evaluation -----------------------------------------------------------
 

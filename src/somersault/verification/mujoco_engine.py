@@ -236,29 +236,48 @@ def initial_state(body: Body, x0, u0, momentum: float,
     return qpos, qvel
 
 
-def _step_grid(arcs, timestep: float):
-    """Steps (h, arc index, u_ref for the servo, switch side) landing on every switching time.
+def _step_grid(plan, timestep: float):
+    """Steps (h, u_ref for the servo, joint acceleration, switch side, jump) landing on every switch.
 
     The step just before and the step just after each switch have the same
-    length, so the impulse can be split symmetrically about the switch.
+    length, so the impulse can be split symmetrically about the switch. On an
+    arc whose rates follow a law (a singular arc of a time-optimal motion) the
+    reference rate is its mean over the step (Simpson's rule, so that the
+    servo's integrated reference keeps to the planned joint angles) and the
+    acceleration its slope.
     """
-    arcs = [arc for arc in arcs if arc.duration > 0.0]
+    arcs = [arc for arc in plan.arcs if arc.duration > 0.0]
+
+    def rate(arc, t: float) -> np.ndarray:
+        return np.asarray(arc.input(t, plan.x(t) if arc.law is not None else None), dtype=float)
+
     boundary = [min(IMPULSE_STEP * timestep, 0.5 * a.duration, 0.5 * b.duration)
                 for a, b in zip(arcs, arcs[1:])]
     steps = []
+    zero = np.zeros(2)
     for k, arc in enumerate(arcs):
         left = boundary[k - 1] if k > 0 else 0.0
         right = boundary[k] if k < len(arcs) - 1 else 0.0
         interior = arc.duration - left - right
-        u = np.array(arc.u, dtype=float)
+        start, end = rate(arc, arc.t_start), rate(arc, arc.t_end)
         if left:
-            previous = np.array(arcs[k - 1].u, dtype=float)
-            steps.append((left, k, 0.25 * (previous + 3.0 * u), "after", u - previous))
+            previous = rate(arcs[k - 1], arcs[k - 1].t_end)
+            steps.append((left, 0.25 * (previous + 3.0 * start), zero, "after", start - previous))
         count = math.ceil(interior / timestep - 1e-9) if interior > 0 else 0
-        steps += [(interior / count, k, u, None, None)] * count
+        if count and arc.law is None:
+            steps += [(interior / count, start, zero, None, None)] * count
+        elif count:
+            h = interior / count
+            t = arc.t_start + left + h * np.arange(count + 1)
+            values = np.array([rate(arc, time) for time in t])
+            middles = np.array([rate(arc, time) for time in t[:-1] + 0.5 * h])
+            for i in range(count):
+                mean = (values[i] + 4.0 * middles[i] + values[i + 1]) / 6.0
+                steps.append((h, mean, (values[i + 1] - values[i]) / h, None, None))
         if right:
-            following = np.array(arcs[k + 1].u, dtype=float)
-            steps.append((right, k, 0.25 * (3.0 * u + following), "before", following - u))
+            following = rate(arcs[k + 1], arcs[k + 1].t_start)
+            steps.append((right, 0.25 * (3.0 * end + following), zero, "before",
+                          following - end))
     return arcs, steps
 
 
@@ -285,8 +304,8 @@ def run(body: Body, plan, *, accurate: bool = False, **overrides) -> Verificatio
                 else MujocoSettings(**overrides))
     model_body = engine_body(body)
     momentum = plan.momentum
-    arcs, steps = _step_grid(plan.arcs, settings.timestep)
-    u0 = np.array(arcs[0].u if arcs else (0.0, 0.0), dtype=float)
+    arcs, steps = _step_grid(plan, settings.timestep)
+    u0 = plan.u(0.0) if arcs else np.zeros(2)
     qpos0, qvel0 = initial_state(model_body, plan.x0, u0, momentum, settings.takeoff_velocity)
 
     # Effective inertia of each joint with the base free, smallest along the plan.
@@ -332,12 +351,14 @@ def run(body: Body, plan, *, accurate: bool = False, **overrides) -> Verificatio
     start = time.perf_counter()
     with _WarningCatcher(mujoco) as warnings:
         record(0)
-        for i, (h, _, u_ref, side, jump) in enumerate(steps):
+        for i, (h, u_ref, acceleration, side, jump) in enumerate(steps):
             mujoco.mj_fullM(model, data, full)
             bias = data.qfrc_bias
-            # Joint torques holding the joint accelerations at zero, base free.
-            base_acceleration = -np.linalg.solve(full[:3, :3], bias[:3])
-            torque = full[3:, :3] @ base_acceleration + bias[3:]
+            # Joint torques that give the joints the plan's acceleration (zero on
+            # a bang arc) with the base free: M_bb a_b + M_bj a_j + c_b = 0.
+            base_acceleration = -np.linalg.solve(full[:3, :3],
+                                                 bias[:3] + full[:3, 3:] @ acceleration)
+            torque = full[3:, :3] @ base_acceleration + full[3:, 3:] @ acceleration + bias[3:]
             if side is not None:  # half of the impulse A⁻¹ Δu over this step
                 inverse_block = np.linalg.inv(full)[3:, 3:]
                 torque = torque + 0.5 * np.linalg.solve(inverse_block, jump) / h

@@ -52,7 +52,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...body import Body
-from ...controls import Arc, evaluate_arcs
+from ...controls import Arc, arcs_summary, evaluate_arcs
 from ...errors import InvalidInputError, OptimizationError
 from ...quadrature import body_rotation
 from .._registry import register
@@ -151,6 +151,23 @@ class TimeOptimalPlan:
         """Times at which any joint's arc changes (s)."""
         return tuple(arc.t_start for arc in self.arcs[1:])
 
+    def summary(self) -> dict:
+        """The motion as plain values (for JSON): T, arcs, checks, solver statistics."""
+        def transcription(tr: Transcription) -> dict:
+            return {"intervals": tr.intervals, "T": tr.T, "status": tr.status, "guess": tr.guess,
+                    "solve_time": tr.solve_time,
+                    "runs": [{"guess": g, "T": t, "status": st} for g, t, st in tr.runs]}
+        return {
+            "method": self.method, "T": self.T, "x0": list(self.x0), "target": list(self.target),
+            "turns": self.turns, "momentum": self.momentum, "u_max": self.u_max,
+            "arcs": arcs_summary(self.arcs, self.x), "singular_arcs": self.singular_arcs,
+            "refinement_status": self.refinement_status,
+            "planned_final_error": [float(e) for e in self.final_error],
+            "pontryagin": self.pontryagin.summary(), "solve_time": self.solve_time,
+            "transcription": transcription(self.transcription),
+            "coarse_transcription": transcription(self.coarse_transcription),
+        }
+
     def x(self, t: ArrayLike) -> NDArray:
         """The motion's state at time(s) ``t`` in [0, T]: shape (3,) or (N, 3).
 
@@ -206,7 +223,7 @@ def _candidate_turns(x0, target, modulo_2pi: bool) -> list[int]:
 @register("time-optimal")
 def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                       target: tuple[float, float, float], *, u_max: float, momentum: float,
-                      modulo_2pi: bool = False, intervals: int = 30,
+                      modulo_2pi: bool = False, intervals: int = 24,
                       fine_intervals: int = 120, seed: int = 0) -> TimeOptimalPlan:
     """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
 
@@ -214,7 +231,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     ----------
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
-        local optimum (default 30).
+        local optimum (default 24).
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions

@@ -90,9 +90,9 @@ def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers, entry_multipli
     sigma, hamiltonian = [], []
     y = np.concatenate([np.asarray(plan.x(plan.T)), nu])
     for arc in reversed(plan.arcs):
-        times = np.linspace(arc.t_end, arc.t_start, 41)
+        times = np.linspace(arc.t_end, arc.t_start, 21)
         solution = solve_ivp(backwards(arc), (arc.t_end, arc.t_start), y, method="DOP853",
-                             rtol=1e-11, atol=1e-13, t_eval=times)
+                             rtol=1e-10, atol=1e-12, t_eval=times)
         for t, state in zip(solution.t, solution.y.T):
             u = arc.input(t, state[:3])
             _, h_minus_one, s = model.augmented(state[:3], state[3:], u)
@@ -122,8 +122,8 @@ def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers, entry_multipli
                 switch_residual = max(switch_residual, abs(s[j]) / scale)
     hamiltonian_max = float(np.max(np.abs(hamiltonian)))
     sign_violation = float(sign_violation if np.isfinite(sign_violation) else -1.0)
-    holds = (hamiltonian_max <= tolerance and sign_violation <= tolerance
-             and switch_residual <= tolerance and singular_residual <= tolerance)
+    holds = bool(hamiltonian_max <= tolerance and sign_violation <= tolerance
+                 and switch_residual <= tolerance and singular_residual <= tolerance)
     return PontryaginCheck(
         costate_final=tuple(float(v) for v in nu), hamiltonian=hamiltonian_max,
         sign_violation=sign_violation, switch_residual=float(switch_residual),

@@ -96,7 +96,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     solver = ca.nlpsol("refinement", "ipopt",
                        {"x": durations, "f": ca.sum1(durations), "g": constraints},
                        {"print_time": False,
-                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 300,
+                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 100,
                                   "tol": 1e-13, "constr_viol_tol": 1e-13,
                                   "hessian_approximation": "limited-memory"}})
     lower_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)])

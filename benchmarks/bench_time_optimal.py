@@ -1,0 +1,102 @@
+"""Time-optimal motions against the paper's two-switch plan, and against a fine transcription.
+
+For the paper's example and 20 further dives (1 to 3 somersaults, varied bodies, postures,
+momenta of both signs and speed bounds):
+
+* T of the two-switch plan and T* of the time-optimal method, and their ratio;
+* the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
+  transcription on 24 intervals, a warm-started one on >= 120, the exact refinement, the
+  simulation and Pontryagin checks);
+* the reference: a direct transcription on 400 intervals from the same seven initial
+  guesses, its T and its solve time, measured in the same run.
+
+Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from datetime import date
+
+import numpy as np
+
+import somersault
+from somersault.errors import UnreachableTargetError
+from somersault.paper import EXAMPLE
+from somersault.planners.time_optimal import transcribe
+
+REFERENCE_INTERVALS = 400
+
+
+def cases(count: int = 20, seed: int = 7):
+    """(name, body, x0, target, u_max, momentum): the paper's example and ``count`` dives."""
+    yield "paper example", EXAMPLE.body(), EXAMPLE.x0, EXAMPLE.target, EXAMPLE.u_max, 70.0
+    rng = np.random.default_rng(seed)
+    somersaults = (1.0, 1.5, 2.0, 2.5, 3.0)
+    for index in range(count):
+        body = somersault.Body(
+            M=rng.uniform(30, 70), m1=rng.uniform(4, 12), m2=rng.uniform(8, 22),
+            l1=rng.uniform(0.4, 0.7), l2=rng.uniform(0.5, 0.95), r=rng.uniform(0.1, 0.25),
+            J=rng.uniform(0.8, 2.5), J1=rng.choice([0.0, rng.uniform(0.0, 0.2)]),
+            J2=rng.choice([0.0, rng.uniform(0.0, 0.4)]))
+        turns = somersaults[index % len(somersaults)]
+        sign = 1.0 if index % 3 else -1.0
+        momentum = sign * rng.uniform(50.0, 80.0) * turns
+        theta0 = rng.uniform(-math.pi, math.pi)
+        x0 = (rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), theta0)
+        target = (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4),
+                  theta0 + sign * 2.0 * math.pi * turns)
+        yield (f"{turns:g} somersaults, P0 {momentum:+.0f}", body, x0, target,
+               rng.uniform(4.0, 8.0), momentum)
+
+
+def main() -> None:
+    print(f"date: {date.today()}")
+    rows, ratios, speedups = [], [], []
+    header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
+              "|T*-T_ref|/T_ref | method [s] | reference [s] | speed-up | singular arcs | "
+              "Pontryagin | final error [rad] |")
+    print(header)
+    print("|" + "---|" * 12)
+    for name, body, x0, target, u_max, momentum in cases():
+        try:
+            two_switch = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum).T
+        except UnreachableTargetError:
+            two_switch = math.nan
+        start = time.perf_counter()
+        fastest = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
+                                  method="time-optimal")
+        method_time = time.perf_counter() - start
+        start = time.perf_counter()
+        reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                               intervals=REFERENCE_INTERVALS)
+        reference_time = time.perf_counter() - start
+        error = float(np.max(np.abs(
+            somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))
+        agreement = abs(fastest.T - reference.T) / reference.T
+        ratio = fastest.T / two_switch
+        speedup = reference_time / method_time
+        ratios.append(ratio)
+        speedups.append(speedup)
+        rows.append((agreement, fastest.T <= two_switch or math.isnan(two_switch), error,
+                     method_time))
+        print(f"| {name} | {two_switch:.4f} | {fastest.T:.5f} | {ratio:.3f} | {reference.T:.5f} | "
+              f"{agreement:.1e} | {method_time:.2f} | {reference_time:.2f} | {speedup:.1f} | "
+              f"{fastest.singular_arcs} | {'holds' if fastest.pontryagin.holds else 'fails'} | "
+              f"{error:.0e} |", flush=True)
+    print()
+    print(f"T*/T: median {statistics.median(ratios):.3f}, range {min(ratios):.3f} .. "
+          f"{max(ratios):.3f}")
+    print(f"largest |T* - T_ref| / T_ref: {max(r[0] for r in rows):.1e}")
+    print(f"T* <= two-switch T on every case: {all(r[1] for r in rows)}")
+    print(f"largest simulated final error: {max(r[2] for r in rows):.1e} rad")
+    print(f"method solve time: median {statistics.median(r[3] for r in rows):.2f} s, "
+          f"largest {max(r[3] for r in rows):.2f} s")
+    print(f"speed-up over the reference: median {statistics.median(speedups):.1f}, "
+          f"range {min(speedups):.1f} .. {max(speedups):.1f}")
+
+
+if __name__ == "__main__":
+    main()

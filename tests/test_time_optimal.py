@@ -1,0 +1,182 @@
+"""The time-optimal method: transcription, structure, exact refinement, Pontryagin, simulation."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import somersault
+from somersault import NoDriftError, OptimizationError, plan, simulate, verify
+from somersault.cli import main
+from somersault.figures import plot_comparison
+from somersault.paper import EXAMPLE
+from somersault.planners.time_optimal import Transcription, detect_structure, transcribe
+
+PAPER_ARGS = ["--momentum", "70", "--u-max", "4", "--x0", "-0.5", "0", "-1.5707963267948966",
+              "--target", "0", "0", "7.853981633974483"]
+
+
+@pytest.fixture(scope="module")
+def fastest():
+    return plan(EXAMPLE.body(), EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
+                method="time-optimal")
+
+
+def test_the_fastest_motion_beats_the_two_switch_plan_and_lands(fastest, paper_plan):
+    assert fastest.T < paper_plan.T
+    assert fastest.T == pytest.approx(1.58505, abs=1e-5)
+    result = simulate(fastest.body, fastest.x0, fastest, momentum=70.0)
+    assert np.max(np.abs(result.final_error)) <= 1e-7
+    # Each joint is at ±u_max except on its singular arcs.
+    for arc in fastest.arcs:
+        for j in (0, 1):
+            if arc.kind[j] != "singular":
+                assert abs(arc.u[j]) == 4.0
+    assert any("singular" in arc.kind for arc in fastest.arcs)
+    assert fastest.singular_arcs == "law"
+
+
+def test_agrees_with_a_much_finer_reference_transcription(fastest):
+    reference = transcribe(fastest.body, EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
+                           intervals=400, guesses=3)
+    assert reference.T >= fastest.T * (1 - 1e-6)  # the grid can only be slower
+    assert abs(reference.T - fastest.T) / reference.T <= 5e-4
+
+
+def test_pontryagin_conditions_hold(fastest):
+    check = fastest.pontryagin
+    assert check.holds
+    assert check.hamiltonian <= 1e-6
+    assert check.switch_residual <= 1e-6 and check.singular_residual <= 1e-6
+    assert check.sign_violation <= check.tolerance
+    assert all(abs(m) < 1e-6 for m in check.entry_multipliers)  # entry conditions not binding
+    assert "not checked" in check.summary()["not_checked"]
+
+
+def test_x_and_u_are_vectorised_and_continuous(fastest):
+    t = np.linspace(0.0, fastest.T, 57)
+    assert fastest.x(t).shape == (57, 3) and fastest.u(t).shape == (57, 2)
+    np.testing.assert_allclose(fastest.x(0.0), EXAMPLE.x0, atol=1e-15)
+    np.testing.assert_allclose(fastest.x(fastest.T), EXAMPLE.target, atol=1e-7)
+    result = simulate(fastest.body, fastest.x0, fastest, momentum=70.0, t_eval=t)
+    np.testing.assert_allclose(fastest.x(result.t), result.x, atol=1e-7)
+    for arc in fastest.arcs[1:]:
+        before, after = fastest.x([arc.t_start - 1e-9, arc.t_start])
+        np.testing.assert_allclose(before, after, atol=1e-7)
+
+
+def test_mujoco_confirms_the_landing(fastest):
+    result = verify(fastest.body, fastest)
+    assert abs(result.theta_error) <= 2e-5
+    assert result.momentum_drift <= 1e-6
+
+
+def test_zero_momentum_falling_cat(nam2003):
+    with pytest.raises(NoDriftError):
+        plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0, momentum=0.0)
+    cat = plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0, momentum=0.0,
+               method="time-optimal")
+    result = simulate(nam2003, cat.x0, cat, momentum=0.0)
+    assert np.max(np.abs(result.final_error)) <= 1e-7
+    assert cat.T > 0 and len(cat.arcs) >= 3  # shape loops turn the body
+
+
+def test_negative_momentum_and_modulo_2pi(nam2003):
+    backwards = plan(nam2003, (0.5, -0.3, 1.0), (0.0, 0.0, 1.0 - 2 * math.pi), u_max=5.0,
+                     momentum=-60.0, method="time-optimal")
+    assert np.max(np.abs(simulate(nam2003, backwards.x0, backwards,
+                                  momentum=-60.0).final_error)) <= 1e-7
+    two_switch = plan(nam2003, (0.5, -0.3, 1.0), (0.0, 0.0, 1.0 - 2 * math.pi), u_max=5.0,
+                      momentum=-60.0)
+    assert backwards.T <= two_switch.T
+    shifted = plan(nam2003, (0.5, -0.3, 1.0), (0.0, 0.0, 1.0 - 2 * math.pi), u_max=5.0,
+                   momentum=-60.0, method="time-optimal", modulo_2pi=True)
+    assert shifted.T <= backwards.T * (1 + 1e-9)
+    assert shifted.target[2] == pytest.approx(1.0 - 2 * math.pi + 2 * math.pi * shifted.turns)
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_random_bodies_beat_or_match_the_two_switch_plan(seed):
+    rng = np.random.default_rng(seed)
+    body = somersault.Body(M=rng.uniform(30, 70), m1=rng.uniform(4, 12), m2=rng.uniform(8, 20),
+                           l1=rng.uniform(0.4, 0.7), l2=rng.uniform(0.5, 0.9),
+                           r=rng.uniform(0.1, 0.25), J=rng.uniform(0.8, 2.5))
+    momentum = rng.uniform(60, 110)
+    x0 = (rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -0.5 * math.pi)
+    target = (0.0, 0.0, -0.5 * math.pi + rng.uniform(2.0, 3.0) * math.pi)
+    fastest = plan(body, x0, target, u_max=5.0, momentum=momentum, method="time-optimal")
+    two_switch = plan(body, x0, target, u_max=5.0, momentum=momentum, modulo_2pi=False)
+    assert fastest.T <= two_switch.T
+    assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
+
+
+def test_the_reference_transcription_uses_several_guesses(fastest):
+    runs = fastest.coarse_transcription.runs
+    assert len(runs) >= 5
+    converged = [T for _, T, status in runs if status == "Solve_Succeeded"]
+    assert fastest.coarse_transcription.T == min(converged)
+
+
+def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
+    # One interval of constant rates must leave the joints where they started
+    # (u = 0), and then the drift only turns the body forwards: a target behind
+    # it is out of reach of this grid, so IPOPT fails from every guess.
+    with pytest.raises(OptimizationError, match="did not converge from any initial guess") as info:
+        transcribe(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, -9.0), u_max=4.0, momentum=70.0,
+                   intervals=1)
+    assert "Infeasible" in str(info.value) or "Maximum" in str(info.value) \
+        or "Restoration" in str(info.value)
+
+
+def test_structure_of_a_synthetic_control():
+    """Known switches and a singular stretch, on a grid: detected to within an interval."""
+    N, T, u_max = 100, 1.0, 2.0
+    t = (np.arange(N) + 0.5) * T / N
+    u = np.empty((N, 2))
+    u[:, 0] = np.where(t < 0.305, -u_max, u_max)  # switch inside interval 30
+    u[30, 0] = -u_max + 2 * u_max * 0.5  # half the interval on each side
+    u[:, 1] = np.where(t < 0.5, u_max, np.where(t < 0.7, 0.3 * u_max + t, -u_max))
+    synthetic = Transcription(intervals=N, T=T, u=u, x=np.zeros((N + 1, 3)),
+                              status="Solve_Succeeded", guess="synthetic", runs=(), solve_time=0)
+    structure = detect_structure(synthetic, u_max)
+    kinds = [k for k, _ in structure]
+    assert kinds == [("-", "+"), ("+", "+"), ("+", "S"), ("+", "-")]
+    times = np.cumsum([d for _, d in structure])
+    np.testing.assert_allclose(times, [0.305, 0.5, 0.7, 1.0], atol=1.0 / N)
+
+
+def test_plan_command_with_time_optimal_json(capsys):
+    assert main(["plan", "--method", "time-optimal", *PAPER_ARGS, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["method"] == "time-optimal"
+    assert data["T"] == pytest.approx(1.58505, abs=1e-5)
+    assert len(data["final_error"]) == 3 and max(map(abs, data["final_error"])) <= 1e-7
+    for arc in data["arcs"]:
+        assert set(arc) >= {"t_start", "t_end", "u", "kind"}
+        assert len(arc["kind"]) == 2
+    assert data["pontryagin"]["holds"] is True
+
+
+def test_comparison_figure(fastest, paper_plan):
+    plot = plot_comparison({"time-optimal": fastest, "two-switch": paper_plan})
+    assert len(plot.artists["axes"]) == 4
+    for label, p in (("time-optimal", fastest), ("two-switch", paper_plan)):
+        x, y = plot.artists[label]["path"].get_data()
+        assert (x[0], y[0]) == pytest.approx(p.x0[:2])
+        assert (x[-1], y[-1]) == pytest.approx(p.target[:2], abs=1e-7)
+        t, theta = plot.artists[label]["theta"].get_data()
+        assert t[-1] == pytest.approx(p.T) and theta[-1] == pytest.approx(p.target[2], abs=1e-7)
+
+
+def test_without_casadi_the_message_names_the_extra():
+    code = ("import sys; sys.modules['casadi'] = None; from somersault.cli import main; "
+            f"sys.exit(main(['plan', '--method', 'time-optimal', *{PAPER_ARGS!r}]))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=False)
+    assert result.returncode == 2
+    assert "'optimal' extra" in result.stderr and result.stderr.count("\n") == 1
