@@ -203,6 +203,58 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_dive(args: argparse.Namespace) -> int:
+    from . import dive as dives
+
+    flight = dives.Flight(takeoff_velocity=args.takeoff_velocity, drop=args.drop,
+                          gravity=args.gravity, horizontal_velocity=args.horizontal_velocity)
+    the_dive = dives.Dive(Body.from_spec(args.body), args.momentum, args.u_max, flight,
+                          takeoff_posture=tuple(args.takeoff_posture),
+                          entry_joints=tuple(args.entry_joints), somersaults=args.somersaults)
+    if args.solve_for == "momentum":
+        solution = dives.least_momentum(the_dive)
+        summary = {"flight_time": the_dive.flight_time, "momentum": solution.momentum,
+                   "minimum_time": solution.minimum_time, "margin": solution.margin,
+                   "infeasible_below": solution.infeasible_below,
+                   "iterations": solution.iterations}
+        if args.json:
+            print(json.dumps(summary))
+        else:
+            _print_table([
+                ("flight time [s]", f"{the_dive.flight_time:.6f}"),
+                ("least momentum [kg m^2/s]", f"{solution.momentum:.6g}   (not possible at "
+                                              f"{solution.infeasible_below:.6g})"),
+                ("minimum time there [s]", f"{solution.minimum_time:.6f}"),
+                ("margin [s]", f"{solution.margin:.3e}"),
+            ])
+        return 0
+    planned = dives.plan_dive(the_dive, method=args.method)
+    low, high = dives.feasible_range(the_dive, args.method)
+    summary = {**planned.summary(), "feasible_range": [low, high]}
+    files = []
+    if args.out is not None:
+        report = _presentation("somersault dive --out")
+        files = report.write_animation(planned.plan, args.out, stem="dive", flight=flight,
+                                       title=f"{args.somersaults:g} somersaults, "
+                                             f"{args.method}, T = {planned.plan.T:.3f} s")
+        summary["files"] = [str(path) for path in files]
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    rows = [
+        ("method", planned.method),
+        ("flight time [s]", f"{the_dive.flight_time:.6f}"),
+        ("T [s]", f"{planned.plan.T:.6f}"),
+        ("target [rad]", " ".join(f"{v:.6f}" for v in the_dive.target)),
+        ("peak joint speed [rad/s]", f"{planned.peak_joint_speed:.6f}"),
+        ("feasible range [s]", f"[{low:.6f}, {'none' if high is None else f'{high:.6f}'}]"),
+        ("final error, simulated [rad]", " ".join(f"{e:.3e}" for e in planned.final_error)),
+    ]
+    rows += [("wrote", str(path)) for path in files]
+    _print_table(rows)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``somersault`` command."""
     parser = _Parser(prog="somersault",
@@ -230,6 +282,32 @@ def build_parser() -> argparse.ArgumentParser:
     verify_parser.add_argument("--stiffness", type=float, help="servo bandwidth, rad/s")
     verify_parser.add_argument("--json", action="store_true", help="print one JSON object")
     verify_parser.set_defaults(run=_cmd_verify)
+
+    dive = commands.add_parser("dive", help="a dive that lands its entry posture at the "
+                                            "flight time")
+    dive.add_argument("--body", default="nam2003", help="preset or TOML body file")
+    dive.add_argument("--momentum", type=float, required=True,
+                      help="angular momentum P0 about the CG, kg·m²/s")
+    dive.add_argument("--u-max", type=float, required=True, help="joint speed bound, rad/s")
+    dive.add_argument("--drop", type=float, required=True,
+                      help="CG height at takeoff above the CG at entry, m (10 for a 10 m platform)")
+    dive.add_argument("--takeoff-velocity", type=float, required=True,
+                      help="vertical CG velocity at takeoff, m/s, up positive")
+    dive.add_argument("--horizontal-velocity", type=float, default=0.0, help="m/s")
+    dive.add_argument("--gravity", type=float, default=9.81, help="g, m/s² (default 9.81)")
+    dive.add_argument("--somersaults", type=float, default=1.5,
+                      help="turns along the momentum (default 1.5)")
+    dive.add_argument("--takeoff-posture", type=float, nargs=3,
+                      default=(-0.5, 0.0, -0.5 * 3.141592653589793),
+                      metavar=("PSI1", "PSI2", "THETA"), help="rad (default: the paper's)")
+    dive.add_argument("--entry-joints", type=float, nargs=2, default=(0.0, 0.0),
+                      metavar=("PSI1", "PSI2"), help="rad (default 0 0)")
+    dive.add_argument("--method", default="bang-bang", choices=["bang-bang", "min-effort"])
+    dive.add_argument("--solve-for", choices=["momentum"],
+                      help="the least momentum that makes the dive possible in its flight time")
+    dive.add_argument("--json", action="store_true", help="print one JSON object")
+    dive.add_argument("--out", help="write the dive's animation (GIF, and MP4) into this folder")
+    dive.set_defaults(run=_cmd_dive)
 
     reproduce = commands.add_parser(
         "reproduce", help="the paper's example: every figure, the animation and report.md")

@@ -12,6 +12,7 @@ from .._validation import finite_scalar, finite_vector, positive_scalar
 from ..errors import InvalidInputError
 from ._registry import METHODS, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang")
+from . import min_effort  # noqa: F401  (registers "min-effort"; imports CasADi lazily)
 from . import time_optimal  # noqa: F401  (registers "time-optimal"; imports CasADi lazily)
 from .bang_bang import Plan
 
@@ -19,7 +20,8 @@ __all__ = ["plan", "Plan", "METHODS", "register"]
 
 
 def plan(body: Body, x0, target, *, u_max: float, momentum: float,
-         modulo_2pi: bool = False, method: str = "bang-bang", **options):
+         modulo_2pi: bool = False, method: str = "bang-bang", final_time: float | None = None,
+         **options):
     """Plan a motion of the free-flying body from ``x0`` to ``target``.
 
     Parameters
@@ -38,7 +40,14 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
         fastest reachable shift is planned (the paper's "−2π" remark).
     method : str, default ``"bang-bang"``
         A name in :data:`METHODS`: ``"bang-bang"`` is the paper's two-switch
-        plan (:func:`somersault.planners.bang_bang.plan_bang_bang`).
+        plan (:func:`somersault.planners.bang_bang.plan_bang_bang`),
+        ``"time-optimal"`` the fastest motion
+        (:mod:`somersault.planners.time_optimal`), ``"min-effort"`` the least
+        ∫|u|² at a prescribed final time (:mod:`somersault.planners.min_effort`).
+    final_time : float, optional
+        Prescribed final time (s), > 0: for ``"bang-bang"`` the joint speed is
+        lowered until the plan lands then; required by ``"min-effort"``; not an
+        option of ``"time-optimal"``.
     **options
         Passed on to the method.
 
@@ -73,5 +82,11 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
     target = finite_vector("target", target, 3)
     u_max = positive_scalar("u_max", u_max)
     momentum = finite_scalar("momentum", momentum)
+    if final_time is not None:
+        if method == "time-optimal":
+            raise InvalidInputError("final_time", final_time,
+                                    "is not an option of the time-optimal method (its T is the "
+                                    "minimum time); use 'bang-bang' or 'min-effort'")
+        options["final_time"] = positive_scalar("final_time", final_time)
     return function(body, x0, target, u_max=u_max, momentum=momentum,
                     modulo_2pi=bool(modulo_2pi), **options)

@@ -40,6 +40,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
 
 from ..body import Body
 from ..controls import Arc, arcs_summary, evaluate_arcs, joint_kind
@@ -48,7 +49,8 @@ from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
 from ._registry import register
 
-__all__ = ["Plan", "plan_bang_bang", "phase_one", "initial_region"]
+__all__ = ["Plan", "plan_bang_bang", "phase_one", "initial_region", "two_switch_time",
+           "two_switch_range", "speed_for_final_time"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -250,10 +252,12 @@ class _Order(NamedTuple):
 @register("bang-bang")
 def plan_bang_bang(body: Body, x0: tuple[float, float, float],
                    target: tuple[float, float, float], *, u_max: float, momentum: float,
-                   modulo_2pi: bool = False) -> Plan:
+                   modulo_2pi: bool = False, final_time: float | None = None) -> Plan:
     """The paper's two-switch plan; call it through :func:`somersault.plan`.
 
     The arguments are those of :func:`somersault.plan`, already validated.
+    With ``final_time``, the plan of the same structure whose joint speed is
+    lowered to the value that lands at that time (:func:`speed_for_final_time`).
 
     Raises
     ------
@@ -262,7 +266,8 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
         cannot change the body angle.
     UnreachableTargetError
         Neither order reaches the target; the message gives the whole-turn
-        shift that would be reachable (``modulo_2pi=True``).
+        shift that would be reachable (``modulo_2pi=True``). With
+        ``final_time``: no joint speed up to ``u_max`` lands at that time.
     """
     if momentum == 0.0:
         raise NoDriftError(
@@ -270,21 +275,21 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
             "bang-bang plan cannot turn the body (h1 = h2 on the surface q1 = q2); "
             "use a method that reorients by shape changes alone"
         )
-    q1, q2, q3 = x0[0] - target[0], x0[1] - target[1], x0[2] - target[2]
-    direction, t1, eta1 = phase_one(q1, q2, u_max)
-    rotation = 0.0
-    if t1 > 0.0:
-        rotation = float(body_rotation(body, (x0[0], x0[1]),
-                                       (direction * u_max, -direction * u_max), momentum, t1))
-    q3_t1 = q3 + rotation
-    reduced = ReducedSystem.for_target(body, (target[0], target[1]), momentum, u_max)
-
-    orders = [_solve_order(reduced, s, t1, eta1, q3_t1, modulo_2pi) for s in (-1, 1)]
+    if final_time is not None:
+        if modulo_2pi:
+            raise InvalidInputError("modulo_2pi", modulo_2pi,
+                                    "cannot be combined with final_time: give the absolute "
+                                    "target angle")
+        speed = speed_for_final_time(body, x0, target, u_max=u_max, momentum=momentum,
+                                     final_time=final_time)
+        return plan_bang_bang(body, x0, target, u_max=speed, momentum=momentum)
+    solved = _two_switch(body, x0, target, u_max, momentum, modulo_2pi)
+    t1, eta1, q3_t1, reduced, orders = solved
     feasible = sorted((o for o in orders if o.turns is not None), key=lambda o: o.T)
     if not feasible:
         raise UnreachableTargetError(_unreachable_message(reduced, t1, eta1, q3_t1, target,
                                                           momentum))
-    region = initial_region(q1, q2)
+    region = initial_region(x0[0] - target[0], x0[1] - target[1])
 
     def build(order: _Order, alternatives: tuple[Plan, ...] = ()) -> Plan:
         s = order.direction
@@ -299,6 +304,86 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
         )
 
     return build(feasible[0], tuple(build(order) for order in feasible[1:]))
+
+
+def _two_switch(body: Body, x0, target, u_max: float, momentum: float, modulo_2pi: bool):
+    """Phase 1 and both orders of the last two arcs at joint speed ``u_max``."""
+    q1, q2, q3 = x0[0] - target[0], x0[1] - target[1], x0[2] - target[2]
+    direction, t1, eta1 = phase_one(q1, q2, u_max)
+    rotation = 0.0
+    if t1 > 0.0:
+        rotation = float(body_rotation(body, (x0[0], x0[1]),
+                                       (direction * u_max, -direction * u_max), momentum, t1))
+    q3_t1 = q3 + rotation
+    reduced = ReducedSystem.for_target(body, (target[0], target[1]), momentum, u_max)
+    orders = [_solve_order(reduced, s, t1, eta1, q3_t1, modulo_2pi) for s in (-1, 1)]
+    return t1, eta1, q3_t1, reduced, orders
+
+
+def two_switch_time(body: Body, x0, target, *, speed: float, momentum: float) -> float:
+    """T of the faster two-switch plan at joint speed ``speed`` (s); nan where none reaches the target."""
+    *_, orders = _two_switch(body, x0, target, speed, momentum, False)
+    return min((o.T for o in orders if o.turns is not None), default=math.nan)
+
+
+SPEED_GRID = np.geomspace(1e-3, 1.0, 25)
+"""Joint speeds scanned, as fractions of u_max, when a final time is prescribed."""
+
+
+def two_switch_range(body: Body, x0, target, *, u_max: float,
+                     momentum: float) -> tuple[float, float]:
+    """The final times the two-switch plan reaches with joint speeds from 0.1 % to 100 % of u_max (s).
+
+    The smallest and largest T over :data:`SPEED_GRID` (T is not monotone in
+    the speed, and a target may be out of reach at some speeds).
+    """
+    times = [two_switch_time(body, x0, target, speed=f * u_max, momentum=momentum)
+             for f in SPEED_GRID]
+    valid = [T for T in times if math.isfinite(T)]
+    if not valid:
+        raise UnreachableTargetError(
+            f"no two-switch plan reaches the target at any joint speed up to u_max = {u_max!r} "
+            "rad/s")
+    return min(valid), max(valid)
+
+
+def speed_for_final_time(body: Body, x0, target, *, u_max: float, momentum: float,
+                         final_time: float) -> float:
+    """The lowest joint speed at which the two-switch plan lands exactly at ``final_time`` (rad/s).
+
+    T is evaluated in closed form on :data:`SPEED_GRID` × u_max, from the
+    lowest speed up; the first bracket of T − final_time is closed with
+    ``brentq``, each trial again in closed form. T is not monotone in the
+    speed, so several speeds may land at ``final_time``: the lowest is taken
+    (two crossings closer together than one grid step, a speed ratio of 1.33,
+    can be missed).
+
+    Raises
+    ------
+    UnreachableTargetError
+        No speed up to ``u_max`` lands at ``final_time``; the message gives the
+        range that can be reached.
+    """
+    speeds = SPEED_GRID * u_max
+
+    def miss(speed: float) -> float:
+        return two_switch_time(body, x0, target, speed=speed, momentum=momentum) - final_time
+
+    values = [miss(v) for v in speeds]
+    for (a, fa), (b, fb) in zip(zip(speeds, values), zip(speeds[1:], values[1:])):
+        if not (math.isfinite(fa) and math.isfinite(fb)):
+            continue
+        if fa == 0.0:
+            return float(a)
+        if fa * fb < 0.0:
+            return float(brentq(miss, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps))
+    if math.isfinite(values[-1]) and values[-1] == 0.0:
+        return float(speeds[-1])
+    valid = [v + final_time for v in values if math.isfinite(v)]
+    reach = (f"[{min(valid):.6g}, {max(valid):.6g}] s" if valid else "no final time at all")
+    raise UnreachableTargetError(
+        f"final_time {final_time!r} s is out of reach of the two-switch plan: with joint speeds "
+        f"from 0.1 % to 100 % of u_max = {u_max!r} rad/s it lands in {reach}")
 
 
 def _solve_order(reduced: ReducedSystem, s: int, t1: float, eta1: float, q3_t1: float,

@@ -110,8 +110,9 @@ class MujocoSettings:
         Servo bandwidth ω (rad/s); kp = I·ω², kv = 2ζ·I·ω. Default 400.
     damping_ratio : float
         ζ, default 1 (critical damping).
-    gravity : bool
-        Uniform gravity g = 9.81 m/s² along −z. It must not change the rotation.
+    gravity : bool or float
+        Uniform gravity along −z: True for g = 9.81 m/s², or g itself (m/s²,
+        >= 0); stored as the value. It must not change the rotation.
     takeoff_velocity : (float, float)
         Velocity of the system CG at t = 0, (horizontal, vertical) in m/s.
     model_tolerance : float
@@ -121,7 +122,7 @@ class MujocoSettings:
     timestep: float = 1e-3
     stiffness: float = 400.0
     damping_ratio: float = 1.0
-    gravity: bool = False
+    gravity: float = 0.0
     takeoff_velocity: tuple[float, float] = (0.0, 0.0)
     model_tolerance: float = 1e-7
 
@@ -132,6 +133,12 @@ class MujocoSettings:
                       **overrides})
 
     def __post_init__(self) -> None:
+        g = self.gravity
+        g = GRAVITY if g is True else 0.0 if g is False else g
+        if not (isinstance(g, (int, float)) and math.isfinite(g) and g >= 0):
+            raise InvalidInputError("gravity", self.gravity,
+                                    "must be True, False or a finite g >= 0 (m/s²)")
+        object.__setattr__(self, "gravity", float(g))
         for name in ("timestep", "stiffness", "damping_ratio", "model_tolerance"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -151,7 +158,7 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
-def mjcf(body: Body, *, kp=(0.0, 0.0), kv=(0.0, 0.0), gravity: bool = False,
+def mjcf(body: Body, *, kp=(0.0, 0.0), kv=(0.0, 0.0), gravity: float = 0.0,
          timestep: float = 1e-3) -> str:
     """The MJCF text of the three-link body with its joint drive.
 
@@ -161,13 +168,13 @@ def mjcf(body: Body, *, kp=(0.0, 0.0), kv=(0.0, 0.0), gravity: bool = False,
         Zero inertias are raised to :data:`MIN_INERTIA`.
     kp, kv : (float, float)
         Servo stiffness (N·m/rad) and damping (N·m·s/rad) of the arm and leg joints.
-    gravity : bool
-        Gravity 9.81 m/s² along −z, else none.
+    gravity : float
+        g along −z (m/s²), 0 for none.
     timestep : float
         The model's default step (s).
     """
     b = engine_body(body)
-    g = f"0 0 {-GRAVITY!r}" if gravity else "0 0 0"
+    g = f"0 0 {_number(-float(gravity))}" if gravity else "0 0 0"
 
     def inertial(mass: float, x: float, inertia: float) -> str:
         return (f'<inertial pos="{_number(x)} 0 0" mass="{_number(mass)}" '

@@ -51,39 +51,51 @@ class Transcription:
 
 
 @lru_cache(maxsize=16)
-def _transcription_solver(body: Body, momentum: float, u_max: float, intervals: int,
-                          substeps: int):
+def _transcription_solver(body: Body, intervals: int, substeps: int):
+    """The transcription NLP for a body; x0, target and P0 are its parameters.
+
+    The drift γ1 is linear in P0, so one solver serves every momentum (as the
+    bisection of a dive's least momentum needs).
+    """
     ca = casadi_module()
-    model = symbolic_model(body, momentum)
+    unit = symbolic_model(body, 1.0)  # γ1 for P0 = 1 kg·m²/s
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
     h = ca.SX.sym("h")
+    momentum = ca.SX.sym("P0")
+
+    def rhs(state):
+        g = unit.gammas(state[:2])
+        return ca.vertcat(u[0], u[1], momentum * g[0] + g[1] * u[0] + g[2] * u[1])
+
     state = x
     for _ in range(substeps):  # RK4
-        k1 = model.rhs(state, u)
-        k2 = model.rhs(state + 0.5 * h * k1, u)
-        k3 = model.rhs(state + 0.5 * h * k2, u)
-        k4 = model.rhs(state + h * k3, u)
+        k1 = rhs(state)
+        k2 = rhs(state + 0.5 * h * k1)
+        k3 = rhs(state + 0.5 * h * k2)
+        k4 = rhs(state + h * k3)
         state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    step = ca.Function("step", [x, u, h], [state])
+    step = ca.Function("step", [x, u, h, momentum], [state])
     X = ca.MX.sym("X", 3, intervals + 1)
     U = ca.MX.sym("U", 2, intervals)
     T = ca.MX.sym("T")
-    p = ca.MX.sym("p", 6)  # x0, target
+    p = ca.MX.sym("p", 7)  # x0, target, P0
     h_all = ca.repmat(T / (intervals * substeps), 1, intervals)
-    following = step.map(intervals)(X[:, :-1], U, h_all)
-    constraints = ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:])
-    solver = ca.nlpsol("transcription", "ipopt",
-                       {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
-                       {"print_time": False,
-                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
-                                  "tol": 1e-9}})
+    following = step.map(intervals)(X[:, :-1], U, h_all, ca.repmat(p[6], 1, intervals))
+    constraints = ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
+    return ca.nlpsol("transcription", "ipopt",
+                     {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
+                     {"print_time": False,
+                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": 1e-9}})
+
+
+def _bounds(intervals: int, u_max: float):
     n = 3 * (intervals + 1) + 2 * intervals + 1
     lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
     lower[3 * (intervals + 1):-1] = -u_max
     upper[3 * (intervals + 1):-1] = u_max
     lower[-1] = 1e-4
-    return solver, lower, upper
+    return lower, upper
 
 
 def _initial_guesses(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
@@ -156,15 +168,16 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     OptimizationError
         No run converged (the message lists each run's IPOPT status).
     """
-    solver, lower, upper = _transcription_solver(body, float(momentum), float(u_max),
-                                                 int(intervals), int(substeps))
+    solver = _transcription_solver(body, int(intervals), int(substeps))
+    lower, upper = _bounds(int(intervals), float(u_max))
     if warm_start is not None:
         candidates = [_resampled(warm_start, intervals)]
     else:
         candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
     if guesses is not None:
         candidates = candidates[:guesses]
-    parameters = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
+    parameters = np.concatenate([np.asarray(x0, float), np.asarray(target, float),
+                                 [float(momentum)]])
     runs, best = [], None
     start = time.perf_counter()
     for name, U, X, T in candidates:

@@ -1,0 +1,402 @@
+r"""Dives: the flight sets the final time, and the body must land its entry posture exactly then.
+
+A diver or a jumping robot does not choose T: takeoff speed and height fix the
+flight. With the system CG leaving at vertical velocity v0 (up positive) and
+dropping H from takeoff to entry under gravity g,
+
+.. math::
+
+    T_f = \frac{v_0 + \sqrt{v_0^2 + 2 g H}}{g}
+
+(a 10 m platform with the CG about 1 m above it at takeoff and at entry is
+H = 10). Uniform gravity exerts no torque about the CG, so the angular
+momentum P0 about the CG, and with it eq. (3), is the same in flight as in
+free space: the rotation does not care about the parabola (the MuJoCo check
+with gravity on confirms it, :func:`verify_dive`).
+
+A :class:`Dive` is given by the body, P0, u_max, the takeoff posture, the entry
+joint angles and the number of somersaults: the target angle is the takeoff
+angle plus that many turns along the momentum. :func:`plan_dive` plans it at
+T_f with a method that takes a prescribed final time (``bang-bang`` at reduced
+joint speed, ``min-effort``); :func:`feasible_range` gives the flight times
+each method can meet and :func:`least_momentum` the least P0 that makes a dive
+possible within its flight time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import finite_scalar, finite_vector, positive_scalar
+from .body import Body
+from .errors import (
+    InvalidInputError,
+    OptimizationError,
+    SomersaultError,
+    UnreachableTargetError,
+)
+from .planners import plan
+from .planners.bang_bang import two_switch_range
+from .simulation import simulate
+
+__all__ = ["Flight", "Dive", "DivePlan", "DiveError", "plan_dive", "feasible_range",
+           "least_momentum", "MomentumSolution", "verify_dive", "DIVE_METHODS"]
+
+GRAVITY = 9.81
+"""m/s², the default gravity."""
+
+DIVE_METHODS = ("bang-bang", "min-effort")
+"""Methods that plan for a prescribed final time."""
+
+
+class DiveError(UnreachableTargetError):
+    """A dive's flight time is outside what a method can meet; the message says what would help."""
+
+
+@dataclass(frozen=True)
+class Flight:
+    """Ballistic flight of the system CG from takeoff to entry.
+
+    Parameters
+    ----------
+    takeoff_velocity : float
+        Vertical velocity of the CG at takeoff (m/s), up positive, finite and >= 0.
+    drop : float
+        Height of the CG at takeoff above its height at entry (m), finite and >= 0.
+    gravity : float
+        g (m/s²), finite and > 0; default 9.81.
+    horizontal_velocity : float
+        Horizontal velocity of the CG (m/s), finite, either sign; default 0.
+    """
+
+    takeoff_velocity: float
+    drop: float
+    gravity: float = GRAVITY
+    horizontal_velocity: float = 0.0
+
+    def __post_init__(self) -> None:
+        v0 = finite_scalar("takeoff_velocity", self.takeoff_velocity)
+        if v0 < 0:
+            raise InvalidInputError("takeoff_velocity", self.takeoff_velocity,
+                                    "must be >= 0 m/s (up positive; a dive leaves upwards or "
+                                    "level)")
+        drop = finite_scalar("drop", self.drop)
+        if drop < 0:
+            raise InvalidInputError("drop", self.drop,
+                                    "must be >= 0 m: the water is below the CG at takeoff")
+        g = positive_scalar("gravity", self.gravity)
+        vx = finite_scalar("horizontal_velocity", self.horizontal_velocity)
+        if v0 == 0.0 and drop == 0.0:
+            raise InvalidInputError("drop", self.drop,
+                                    "and takeoff_velocity are both 0: the flight never leaves the "
+                                    "water line, so it never reaches the water (give a drop or a "
+                                    "takeoff velocity)")
+        for name, value in (("takeoff_velocity", v0), ("drop", drop), ("gravity", g),
+                            ("horizontal_velocity", vx)):
+            object.__setattr__(self, name, value)
+
+    @property
+    def flight_time(self) -> float:
+        """T_f = (v0 + sqrt(v0² + 2 g H)) / g (s)."""
+        v0, g = self.takeoff_velocity, self.gravity
+        return (v0 + math.sqrt(v0 * v0 + 2.0 * g * self.drop)) / g
+
+    @property
+    def apex(self) -> float:
+        """Largest height of the CG above takeoff (m)."""
+        return self.takeoff_velocity**2 / (2.0 * self.gravity)
+
+    def cg(self, t: ArrayLike) -> NDArray:
+        """Position of the system CG relative to takeoff at time(s) ``t`` (m), shape (..., 2)."""
+        t = np.asarray(t, dtype=float)
+        return np.stack([self.horizontal_velocity * t,
+                         self.takeoff_velocity * t - 0.5 * self.gravity * t * t], axis=-1)
+
+
+@dataclass(frozen=True)
+class Dive:
+    """A dive: who, with how much spin, from which posture, into which, how many somersaults.
+
+    Defaults are the paper's example: takeoff posture (−0.5, 0, −π/2), entry
+    joints (0, 0), 1.5 somersaults, so the default target is (0, 0, 5π/2).
+
+    Parameters
+    ----------
+    body : Body
+    momentum : float
+        P0 about the CG (kg·m²/s). The somersaults go its way (forwards for 0).
+    u_max : float
+        Joint speed bound (rad/s), > 0.
+    flight : Flight
+    takeoff_posture : (float, float, float)
+        (ψ1, ψ2, θ) at takeoff (rad).
+    entry_joints : (float, float)
+        (ψ1, ψ2) at entry (rad).
+    somersaults : float
+        Number of whole or half turns, finite and >= 0.
+    """
+
+    body: Body
+    momentum: float
+    u_max: float
+    flight: Flight
+    takeoff_posture: tuple[float, float, float] = (-0.5, 0.0, -0.5 * math.pi)
+    entry_joints: tuple[float, float] = (0.0, 0.0)
+    somersaults: float = 1.5
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.body, Body):
+            raise InvalidInputError("body", self.body, "must be a somersault.Body")
+        if not isinstance(self.flight, Flight):
+            raise InvalidInputError("flight", self.flight, "must be a somersault.dive.Flight")
+        object.__setattr__(self, "momentum", finite_scalar("momentum", self.momentum))
+        object.__setattr__(self, "u_max", positive_scalar("u_max", self.u_max))
+        object.__setattr__(self, "takeoff_posture",
+                           finite_vector("takeoff_posture", self.takeoff_posture, 3))
+        object.__setattr__(self, "entry_joints", finite_vector("entry_joints", self.entry_joints, 2))
+        count = finite_scalar("somersaults", self.somersaults)
+        if count < 0:
+            raise InvalidInputError("somersaults", self.somersaults, "must be >= 0")
+        object.__setattr__(self, "somersaults", count)
+
+    @property
+    def flight_time(self) -> float:
+        """T_f of the flight (s)."""
+        return self.flight.flight_time
+
+    @property
+    def target(self) -> tuple[float, float, float]:
+        """Entry joints and the takeoff angle plus ``somersaults`` turns along the momentum."""
+        direction = -1.0 if self.momentum < 0 else 1.0
+        theta = self.takeoff_posture[2] + direction * 2.0 * math.pi * self.somersaults
+        return (self.entry_joints[0], self.entry_joints[1], theta)
+
+
+@dataclass(frozen=True)
+class DivePlan:
+    """A planned dive.
+
+    Attributes
+    ----------
+    dive : Dive
+    plan
+        The motion (a :class:`~somersault.Plan` at reduced speed, or a
+        :class:`~somersault.planners.min_effort.MinEffortPlan`); its T is the
+        flight time.
+    peak_joint_speed : float
+        Largest |ψ̇i| of the motion (rad/s).
+    final_error : ndarray, shape (3,)
+        Independent simulation's state at the flight time minus the target (rad).
+    """
+
+    dive: Dive
+    plan: object
+    peak_joint_speed: float
+    final_error: NDArray = field(repr=False)
+
+    @property
+    def method(self) -> str:
+        return self.plan.method
+
+    def summary(self) -> dict:
+        """Plain values for JSON."""
+        return {"flight_time": self.dive.flight_time, "T": self.plan.T, "method": self.method,
+                "peak_joint_speed": self.peak_joint_speed,
+                "final_error": [float(e) for e in self.final_error],
+                "target": list(self.dive.target), "momentum": self.dive.momentum,
+                "u_max": self.dive.u_max, "somersaults": self.dive.somersaults,
+                "takeoff_velocity": self.dive.flight.takeoff_velocity,
+                "drop": self.dive.flight.drop, "gravity": self.dive.flight.gravity}
+
+
+def _peak_speed(motion) -> float:
+    return float(max(max(abs(arc.u[0]), abs(arc.u[1])) for arc in motion.arcs))
+
+
+def plan_dive(dive: Dive, *, method: str = "bang-bang", **options) -> DivePlan:
+    """Plan ``dive`` to land its target exactly at the flight time.
+
+    Parameters
+    ----------
+    method : {"bang-bang", "min-effort"}
+        ``bang-bang``: the two-switch plan at the lowest joint speed that lands
+        at T_f; ``min-effort``: the least ∫|u|² at T_f (CasADi).
+    **options
+        Passed to the method.
+
+    Raises
+    ------
+    DiveError
+        The method cannot meet T_f (out of reach, or its optimiser found the
+        problem infeasible); the message gives the method's feasible range and
+        what would change T_f or the range.
+    """
+    if method not in DIVE_METHODS:
+        raise InvalidInputError("method", method,
+                                f"must be one of {list(DIVE_METHODS)} for a dive (a method "
+                                "that meets a prescribed final time)")
+    T_f = dive.flight_time
+    try:
+        motion = plan(dive.body, dive.takeoff_posture, dive.target, u_max=dive.u_max,
+                      momentum=dive.momentum, method=method, final_time=T_f, **options)
+    except (UnreachableTargetError, OptimizationError) as error:
+        raise DiveError(_advice(dive, method, error)) from None
+    result = simulate(dive.body, dive.takeoff_posture, motion, momentum=dive.momentum,
+                      target=dive.target)
+    return DivePlan(dive=dive, plan=motion, peak_joint_speed=_peak_speed(motion),
+                    final_error=result.final_error)
+
+
+def feasible_range(dive: Dive, method: str = "bang-bang") -> tuple[float, float | None]:
+    """The flight times (s) ``method`` can meet for this dive: (lower, upper or None).
+
+    ``bang-bang``: the smallest and largest T of the two-switch plan over joint
+    speeds from 0.1 % to 100 % of u_max. ``min-effort``: from the minimum time
+    of the time-optimal method up to the longest motion found
+    (:func:`~somersault.planners.min_effort.longest_time`), or None where a
+    loop of the joints can hold the body against its drift
+    (:func:`~somersault.planners.min_effort.holding_loop`) and the body can
+    wait indefinitely.
+    """
+    x0, target = dive.takeoff_posture, dive.target
+    if method == "bang-bang":
+        return two_switch_range(dive.body, x0, target, u_max=dive.u_max, momentum=dive.momentum)
+    if method == "min-effort":
+        from .planners.min_effort import holding_loop, longest_time  # noqa: PLC0415
+
+        fastest = plan(dive.body, x0, target, u_max=dive.u_max, momentum=dive.momentum,
+                       method="time-optimal")
+        if holding_loop(dive.body, u_max=dive.u_max, momentum=dive.momentum).holds:
+            return fastest.T, None
+        return fastest.T, longest_time(dive.body, x0, target, u_max=dive.u_max,
+                                       momentum=dive.momentum)
+    raise InvalidInputError("method", method, f"must be one of {list(DIVE_METHODS)}")
+
+
+def _advice(dive: Dive, method: str, error: Exception) -> str:
+    T_f = dive.flight_time
+    try:
+        low, high = feasible_range(dive, method)
+    except SomersaultError as failure:
+        return (f"flight time {T_f:.6g} s cannot be met by the {method} method ({error}); "
+                f"its feasible range could not be computed either ({failure})")
+    upper = "no upper end" if high is None else f"{high:.6g} s"
+    if T_f < low:
+        fix = ("the flight is too short: a larger drop or takeoff velocity lengthens it, more "
+               "momentum or a faster joint bound shortens the motion"
+               + ("; the min-effort method reaches down to the minimum time"
+                  if method == "bang-bang" else ""))
+    elif high is not None and T_f > high:
+        fix = ("the flight is too long: a smaller drop or takeoff velocity shortens it, less "
+               "momentum lets the body turn more slowly"
+               + ("; the min-effort method can wait longer" if method == "bang-bang" else ""))
+    else:
+        fix = f"the method failed inside its range: {error}"
+    return (f"flight time {T_f:.6g} s is outside the {method} method's range [{low:.6g} s, "
+            f"{upper}] for this dive: {fix}")
+
+
+@dataclass(frozen=True)
+class MomentumSolution:
+    """The least angular momentum that makes a dive possible within its flight time.
+
+    Attributes
+    ----------
+    momentum : float
+        The least P0 found (kg·m²/s), with the dive's sign; the time-optimal T
+        at this P0 is at most the flight time.
+    minimum_time : float
+        The time-optimal T at ``momentum`` (s).
+    margin : float
+        flight time − minimum_time (s), >= 0.
+    infeasible_below : float
+        A momentum (same sign) at which the dive is not possible; the answer
+        lies between the two, within ``tolerance`` relative.
+    iterations : int
+    """
+
+    momentum: float
+    minimum_time: float
+    margin: float
+    infeasible_below: float
+    iterations: int
+
+
+def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float = 16.0,
+                   intervals: int = 40) -> MomentumSolution:
+    """Bisection over |P0|: the least momentum whose minimum time fits in the flight time.
+
+    Each trial asks the time-optimal method's multi-start transcription (on
+    ``intervals`` intervals: its T can only be above the exact minimum, so a
+    momentum it accepts is enough); the answer is then confirmed, and its
+    margin measured, with the full time-optimal method. Starts from the dive's
+    momentum, doubling it (up to ``largest_factor`` times) until the dive is
+    possible; a momentum of 0 is tried as the lower end.
+
+    Raises
+    ------
+    DiveError
+        Not possible even with ``largest_factor`` times the momentum.
+    """
+    from .planners.time_optimal import transcribe  # noqa: PLC0415
+
+    tolerance = positive_scalar("tolerance", tolerance)
+    sign = -1.0 if dive.momentum < 0 else 1.0
+    T_f = dive.flight_time
+    target, x0 = dive.target, dive.takeoff_posture
+    iterations = 0
+
+    def possible(magnitude: float) -> bool:
+        nonlocal iterations
+        iterations += 1
+        try:
+            return transcribe(dive.body, x0, target, u_max=dive.u_max, momentum=sign * magnitude,
+                              intervals=intervals).T <= T_f
+        except SomersaultError:
+            return False
+
+    reference = max(abs(dive.momentum), 1.0)
+    high = reference
+    while not possible(high):
+        if high >= largest_factor * reference:
+            raise DiveError(f"the dive is not possible within its flight time {T_f:.6g} s even "
+                            f"with a momentum of {sign * high:.6g} kg·m²/s")
+        high *= 2.0
+    low = 0.0
+    if not possible(0.0):
+        while high - low > tolerance * high:
+            middle = 0.5 * (low + high)
+            if possible(middle):
+                high = middle
+            else:
+                low = middle
+    else:
+        high = 0.0
+    fastest = plan(dive.body, x0, target, u_max=dive.u_max, momentum=sign * high,
+                   method="time-optimal")
+    return MomentumSolution(momentum=sign * high, minimum_time=fastest.T,
+                            margin=T_f - fastest.T, infeasible_below=sign * low,
+                            iterations=iterations)
+
+
+def verify_dive(dive_plan: DivePlan, **settings):
+    """Run a planned dive in MuJoCo with gravity on and the takeoff velocity.
+
+    Returns
+    -------
+    verification : somersault.Verification
+    cg_deviation : float
+        Largest distance of MuJoCo's system CG from the flight's parabola (m).
+    """
+    from .verification import verify  # noqa: PLC0415
+
+    flight = dive_plan.dive.flight
+    result = verify(dive_plan.dive.body, dive_plan.plan, gravity=flight.gravity,
+                    takeoff_velocity=(flight.horizontal_velocity, flight.takeoff_velocity),
+                    **settings)
+    deviation = float(np.max(np.linalg.norm(result.cg - flight.cg(result.t), axis=-1)))
+    return result, deviation

@@ -1,0 +1,256 @@
+"""Dives: flight time from the ballistics, plans that land at it, ranges, least momentum, MuJoCo."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+from scipy.optimize import brentq
+
+import somersault
+from somersault import InvalidInputError, plan, simulate
+from somersault.cli import main
+from somersault.dive import (
+    Dive,
+    DiveError,
+    Flight,
+    feasible_range,
+    least_momentum,
+    plan_dive,
+    verify_dive,
+)
+from somersault.planners.bang_bang import speed_for_final_time, two_switch_time
+from somersault.planners.min_effort import holding_loop, longest_time
+
+# A flight the two-switch plan can meet (T_f = 2.165 s, inside [1.926, 2.923] s) and one it
+# cannot (T_f = 1.893 s, a 10 m platform at 4 m/s).
+SLOW = Flight(takeoff_velocity=6.0, drop=10.0)
+FAST = Flight(takeoff_velocity=4.0, drop=10.0)
+
+
+@pytest.fixture(scope="module")
+def slow_dive(nam2003):
+    return Dive(nam2003, 70.0, 4.0, SLOW)
+
+
+@pytest.mark.parametrize("v0, drop", [(4.0, 10.0), (0.0, 10.0), (6.5, 3.0), (2.0, 0.0)])
+def test_flight_time_is_when_the_ballistic_cg_reaches_the_water(v0, drop):
+    flight = Flight(takeoff_velocity=v0, drop=drop)
+    height = lambda t: v0 * t - 0.5 * 9.81 * t * t + drop  # noqa: E731  (above the water)
+    root = brentq(height, 1e-9 if drop > 0 else 1e-6, 20.0, xtol=1e-15)
+    assert flight.flight_time == pytest.approx(root, rel=1e-13)
+    np.testing.assert_allclose(flight.cg(root), [0.0, -drop], atol=1e-12)
+    assert flight.apex == pytest.approx(v0**2 / (2 * 9.81))
+
+
+def test_defaults_are_the_papers_dive(nam2003):
+    dive = Dive(nam2003, 70.0, 4.0, FAST)
+    assert dive.target == pytest.approx((0.0, 0.0, 2.5 * math.pi))
+    assert dive.takeoff_posture == pytest.approx((-0.5, 0.0, -0.5 * math.pi))
+    backwards = Dive(nam2003, -70.0, 4.0, FAST, somersaults=2.0)
+    assert backwards.target[2] == pytest.approx(-0.5 * math.pi - 4 * math.pi)
+
+
+def test_two_switch_plan_at_reduced_speed_lands_at_the_flight_time(slow_dive):
+    planned = plan_dive(slow_dive)
+    assert planned.plan.T == pytest.approx(SLOW.flight_time, rel=0, abs=1e-12)
+    assert planned.plan.u_max < 4.0 and planned.peak_joint_speed == planned.plan.u_max
+    assert np.max(np.abs(planned.final_error)) <= 1e-8
+    result = simulate(slow_dive.body, slow_dive.takeoff_posture, planned.plan, momentum=70.0,
+                      t_span=(0.0, SLOW.flight_time))
+    assert np.max(np.abs(result.final_state - np.array(slow_dive.target))) <= 1e-8
+
+
+def test_the_lowest_of_several_landing_speeds_is_taken(nam2003):
+    """T(u) is not monotone: at T_f = 2.0 s three speeds up to 12 rad/s land; take the lowest."""
+    x0, target = (-0.5, 0.0, -0.5 * math.pi), (0.0, 0.0, 2.5 * math.pi)
+    speeds = np.linspace(0.05, 12.0, 2400)
+    miss = np.array([two_switch_time(nam2003, x0, target, speed=u, momentum=70.0) - 2.0
+                     for u in speeds])
+    finite = np.isfinite(miss[:-1]) & np.isfinite(miss[1:])
+    crossings = np.flatnonzero(finite & (np.sign(miss[:-1]) != np.sign(miss[1:])))
+    assert len(crossings) >= 2  # the dense scan finds several
+    lowest = brentq(lambda u: two_switch_time(nam2003, x0, target, speed=u, momentum=70.0) - 2.0,
+                    speeds[crossings[0]], speeds[crossings[0] + 1], xtol=1e-14)
+    chosen = speed_for_final_time(nam2003, x0, target, u_max=12.0, momentum=70.0,
+                                  final_time=2.0)
+    assert chosen == pytest.approx(lowest, rel=1e-9)
+
+
+def test_min_effort_lands_at_the_flight_time_and_beats_the_two_switch_effort(slow_dive):
+    effortless = plan_dive(slow_dive, method="min-effort")
+    assert effortless.plan.T == SLOW.flight_time
+    assert np.max(np.abs(effortless.final_error)) <= 1e-7
+    assert effortless.peak_joint_speed <= 4.0
+    two_switch = plan_dive(slow_dive).plan
+    effort = sum(arc.duration * (arc.u[0] ** 2 + arc.u[1] ** 2) for arc in two_switch.arcs)
+    assert effortless.plan.effort < effort  # the reduced-speed plan is feasible for it
+    x = effortless.plan.x(np.linspace(0, SLOW.flight_time, 30))
+    result = simulate(slow_dive.body, slow_dive.takeoff_posture, effortless.plan,
+                      momentum=70.0, t_eval=np.linspace(0, SLOW.flight_time, 30))
+    np.testing.assert_allclose(np.unique(result.t), np.linspace(0, SLOW.flight_time, 30))
+    assert np.max(np.abs(x[-1] - np.array(slow_dive.target))) <= 1e-7
+
+
+def test_a_flight_too_short_for_the_two_switch_plan_says_what_helps(nam2003):
+    dive = Dive(nam2003, 70.0, 4.0, FAST)
+    low, high = feasible_range(dive, "bang-bang")
+    assert FAST.flight_time < low < high
+    with pytest.raises(DiveError) as info:
+        plan_dive(dive)
+    message = str(info.value)
+    assert f"{low:.6g}" in message and f"{FAST.flight_time:.6g}" in message
+    assert "larger drop or takeoff velocity" in message and "more momentum" in message
+    # The optimised method meets it: it reaches down to the minimum time.
+    planned = plan_dive(dive, method="min-effort")
+    assert planned.plan.T == FAST.flight_time
+
+
+def test_a_flight_below_the_minimum_time_fails_for_every_method(nam2003):
+    dive = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=0.0, drop=10.0))  # 1.43 s
+    with pytest.raises(DiveError, match="too short"):
+        plan_dive(dive, method="min-effort")
+
+
+def test_min_effort_range_has_an_upper_end_for_the_paper_dive(nam2003):
+    dive = Dive(nam2003, 70.0, 4.0, FAST)
+    low, high = feasible_range(dive, "min-effort")
+    fastest = plan(nam2003, dive.takeoff_posture, dive.target, u_max=4.0, momentum=70.0,
+                   method="time-optimal")
+    assert low == fastest.T
+    assert high == pytest.approx(2.9468, abs=1e-3)
+    too_long = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=12.0, drop=10.0))  # 3.10 s
+    assert too_long.flight_time > high
+    with pytest.raises(DiveError, match="too long"):
+        plan_dive(too_long, method="min-effort")
+
+
+def test_holding_loops_decide_whether_the_body_can_wait(nam2003):
+    strong = holding_loop(nam2003, u_max=4.0, momentum=70.0)
+    assert not strong.holds and strong.rate > 3.0
+    weak = holding_loop(nam2003, u_max=4.0, momentum=3.0)
+    assert weak.holds and weak.rate < 0.0
+    # The loop really turns the body backwards: the longest motion runs into any cap.
+    x0, target = (-0.5, 0.0, -0.5 * math.pi), (0.0, 0.0, 2.5 * math.pi)
+    assert longest_time(nam2003, x0, target, u_max=4.0, momentum=3.0, cap=15.0,
+                        intervals=100) is None
+
+
+def test_least_momentum_for_the_paper_dive(nam2003):
+    dive = Dive(nam2003, 70.0, 4.0, FAST)
+    solution = least_momentum(dive)
+    assert 0 < solution.momentum < 70.0
+    assert 0.0 <= solution.margin < 0.01
+    assert solution.minimum_time <= FAST.flight_time
+    below = plan(nam2003, dive.takeoff_posture, dive.target, u_max=4.0,
+                 momentum=solution.infeasible_below, method="time-optimal")
+    assert below.T > FAST.flight_time
+    assert (solution.momentum - solution.infeasible_below) / solution.momentum <= 2e-3
+
+
+def test_mujoco_with_gravity_follows_the_parabola_and_lands(slow_dive):
+    for method in ("bang-bang", "min-effort"):
+        planned = plan_dive(slow_dive, method=method)
+        result, deviation = verify_dive(planned)
+        assert abs(result.theta_error) <= 2e-5
+        assert deviation <= 1e-8
+        assert result.momentum_drift <= 1e-6
+        assert result.settings["gravity"] == 9.81
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(drop=-1.0), "drop"), (dict(drop=math.nan), "drop"),
+    (dict(takeoff_velocity=-2.0), "takeoff_velocity"),
+    (dict(takeoff_velocity=math.inf), "takeoff_velocity"), (dict(gravity=0.0), "gravity"),
+    (dict(gravity=-9.81), "gravity"), (dict(horizontal_velocity=math.nan), "horizontal_velocity"),
+    (dict(takeoff_velocity=0.0, drop=0.0), "drop"),
+])
+def test_bad_flights_name_the_field(kwargs, field):
+    arguments = dict(takeoff_velocity=4.0, drop=10.0)
+    arguments.update(kwargs)
+    with pytest.raises(InvalidInputError) as info:
+        Flight(**arguments)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(somersaults=-1.0), "somersaults"), (dict(somersaults=math.nan), "somersaults"),
+    (dict(u_max=0.0), "u_max"), (dict(takeoff_posture=(0.0, 0.0)), "takeoff_posture"),
+    (dict(entry_joints=(0.0, math.inf)), "entry_joints[1]"), (dict(momentum=math.nan), "momentum"),
+])
+def test_bad_dives_name_the_field(nam2003, kwargs, field):
+    arguments = dict(body=nam2003, momentum=70.0, u_max=4.0, flight=FAST)
+    arguments.update(kwargs)
+    with pytest.raises(InvalidInputError) as info:
+        Dive(**arguments)
+    assert info.value.field == field
+
+
+def test_time_optimal_takes_no_final_time(nam2003, slow_dive):
+    with pytest.raises(InvalidInputError, match="final_time"):
+        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
+             method="time-optimal", final_time=2.0)
+    with pytest.raises(InvalidInputError, match="final_time"):
+        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
+             method="min-effort")
+    with pytest.raises(InvalidInputError, match="final_time must be > 0"):
+        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
+             final_time=-1.0)
+
+
+DIVE = ["dive", "--body", "nam2003", "--momentum", "70", "--u-max", "4", "--drop", "10",
+        "--somersaults", "1.5"]
+
+
+def test_dive_command_json_and_animation(capsys, tmp_path):
+    assert main([*DIVE, "--takeoff-velocity", "6", "--json", "--out", str(tmp_path)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("flight_time", "T", "method", "peak_joint_speed", "final_error",
+                "feasible_range"):
+        assert key in data
+    assert data["T"] == pytest.approx(data["flight_time"], abs=1e-12)
+    assert data["method"] == "bang-bang" and max(map(abs, data["final_error"])) <= 1e-8
+    low, high = data["feasible_range"]
+    assert low <= data["flight_time"] <= high
+    with Image.open(tmp_path / "dive.gif") as gif:
+        assert gif.n_frames >= 30
+    assert (tmp_path / "dive.mp4").stat().st_size > 10000
+
+
+def test_dive_command_min_effort_and_solve_for_momentum(capsys):
+    assert main([*DIVE, "--takeoff-velocity", "4", "--method", "min-effort", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["method"] == "min-effort" and data["feasible_range"][1] is not None
+    assert main([*DIVE, "--takeoff-velocity", "4", "--solve-for", "momentum", "--json"]) == 0
+    solved = json.loads(capsys.readouterr().out)
+    assert 0 < solved["momentum"] < 70 and solved["margin"] >= 0
+
+
+@pytest.mark.parametrize("extra, expected", [
+    (["--takeoff-velocity", "4"], "outside the bang-bang method's range"),
+    (["--takeoff-velocity", "-1"], "takeoff_velocity must be >= 0"),
+    (["--takeoff-velocity", "nan"], "takeoff_velocity must be finite"),
+    (["--takeoff-velocity", "4", "--gravity", "0"], "gravity must be > 0"),
+    (["--takeoff-velocity", "4", "--somersaults", "-2"], "somersaults must be >= 0"),
+])
+def test_dive_command_bad_input(capsys, extra, expected):
+    assert main([*DIVE, *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err and "Traceback" not in err
+
+
+def test_drop_below_zero_from_the_command_line(capsys):
+    assert main(["dive", "--momentum", "70", "--u-max", "4", "--drop", "-10",
+                 "--takeoff-velocity", "4"]) == 2
+    assert "drop must be >= 0" in capsys.readouterr().err
+
+
+def test_gravity_does_not_change_the_rotation_of_a_dive(slow_dive):
+    planned = plan_dive(slow_dive)
+    falling, _ = verify_dive(planned)
+    floating = somersault.verify(slow_dive.body, planned.plan)
+    assert abs(falling.theta_error - floating.theta_error) < 1e-9
+    assert falling.initial_momentum == pytest.approx(70.0, rel=1e-12)
