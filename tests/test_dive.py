@@ -242,10 +242,16 @@ def test_dive_command_bad_input(capsys, extra, expected):
     assert err.count("\n") == 1 and expected in err and "Traceback" not in err
 
 
-def test_drop_below_zero_from_the_command_line(capsys):
-    assert main(["dive", "--momentum", "70", "--u-max", "4", "--drop", "-10",
-                 "--takeoff-velocity", "4"]) == 2
-    assert "drop must be >= 0" in capsys.readouterr().err
+@pytest.mark.parametrize("drop, velocity, expected", [
+    ("-10", "4", "drop must be >= 0"),
+    ("0", "0", "never reaches the water"),
+    ("inf", "4", "drop must be finite"),
+])
+def test_flights_that_cannot_be_from_the_command_line(capsys, drop, velocity, expected):
+    assert main(["dive", "--momentum", "70", "--u-max", "4", "--drop", drop,
+                 "--takeoff-velocity", velocity]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and err.count("\n") == 1
 
 
 def test_gravity_does_not_change_the_rotation_of_a_dive(slow_dive):

@@ -344,8 +344,13 @@ def plot_filmstrip(plan, *, frames: int = 12, simulation: Simulation | None = No
     ax.set_xticks([])
     ax.set_xlabel("frames at equal time steps, each about the fixed system CG (•); θ in rad")
     ax.set_ylabel("height [m]")
-    ax.set_title(f"Fig. 5(c): the motion, {len(t)} frames over T = {plan.T:.3f} s "
-                 "(body black, arm blue, leg orange)")
+    ax.set_title(f"Fig. 5(c): the motion, {len(t)} frames over T = {plan.T:.3f} s")
+    first = figures[0]
+    first["body"].set_label("body")
+    first["arm"].set_label("arm")
+    first["leg"].set_label("leg")
+    first["cg"].set_label("system CG")
+    _legend_outside(ax)
     return Plot(ax.figure, ax, {"frames": figures, "stamps": stamps})
 
 
