@@ -5,8 +5,8 @@ momenta of both signs and speed bounds):
 
 * T of the two-switch plan and T* of the time-optimal method, and their ratio;
 * the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
-  transcription on 24 intervals, a warm-started one on >= 120, the exact refinement, the
-  simulation and Pontryagin checks);
+  transcription on 24 intervals, a warm-started one on >= 120, the exact refinement and the
+  simulation check; the Pontryagin check, computed when first asked for, is not included);
 * the reference: a direct transcription on 400 intervals from the same seven initial
   guesses, its T and its solve time, measured in the same run.
 

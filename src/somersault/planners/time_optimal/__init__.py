@@ -46,6 +46,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, ClassVar
 
 import numpy as np
@@ -115,11 +116,16 @@ class TimeOptimalPlan:
         ``"piecewise"`` if the law's refinement did not converge and they have
         the piecewise constant rates of the direct refinement, ``"none"``
         without singular arcs.
+    terminal_multipliers, entry_multipliers : ndarray
+        The refinement's multipliers of the terminal and singular-entry
+        constraints: λ(T) = ν starts the costate of the Pontryagin check.
     pontryagin : PontryaginCheck
+        The check against Pontryagin's conditions, computed on first access.
     final_error : ndarray, shape (3,)
         Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
     solve_time : float
-        Seconds for transcription, refinement and checks.
+        Seconds for transcription, refinement and the simulation check (not
+        the Pontryagin check, which is computed when first asked for).
     """
 
     method: ClassVar[str] = "time-optimal"
@@ -136,7 +142,8 @@ class TimeOptimalPlan:
     coarse_transcription: Transcription = field(repr=False)
     refinement_status: str
     singular_arcs: str
-    pontryagin: PontryaginCheck = field(repr=False)
+    terminal_multipliers: NDArray = field(repr=False)
+    entry_multipliers: NDArray = field(repr=False)
     final_error: NDArray = field(repr=False)
     solve_time: float
     _trajectory: Any = field(repr=False, compare=False, default=None)
@@ -150,6 +157,11 @@ class TimeOptimalPlan:
     def switching_times(self) -> tuple[float, ...]:
         """Times at which any joint's arc changes (s)."""
         return tuple(arc.t_start for arc in self.arcs[1:])
+
+    @cached_property
+    def pontryagin(self) -> PontryaginCheck:
+        """The check against Pontryagin's conditions (computed on first access, ~0.1 s)."""
+        return pontryagin_check(self, self.terminal_multipliers, self.entry_multipliers)
 
     def summary(self) -> dict:
         """The motion as plain values (for JSON): T, arcs, checks, solver statistics."""
@@ -254,8 +266,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     for turns in _candidate_turns(x0, target, modulo_2pi):
         shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
         try:
+            # The coarse grid only has to pick the basin: a loose tolerance will do.
             transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                                       intervals=intervals, seed=seed)
+                                       intervals=intervals, seed=seed, tolerance=1e-6)
         except OptimizationError as error:
             failures.append(str(error))
             continue
@@ -281,7 +294,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             coarse_transcription=coarse, refinement_status=refined.status,
             singular_arcs=refined.singular if any(
                 "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
-            pontryagin=None, final_error=np.zeros(3), solve_time=0.0, _trajectory=pieces)
+            terminal_multipliers=refined.terminal_multipliers,
+            entry_multipliers=refined.entry_multipliers, final_error=np.zeros(3),
+            solve_time=0.0, _trajectory=pieces)
         simulation = simulate(body, x0, provisional, momentum=momentum, target=shifted)
         error = float(np.max(np.abs(simulation.final_error)))
         if error <= SIMULATION_TOLERANCE:
@@ -293,9 +308,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         raise OptimizationError("no refinement of the time-optimal structure "
                                 f"{structure_text([k for k, _ in structure])} passed: "
                                 + "; ".join(failures))
-    check = pontryagin_check(provisional, refined.terminal_multipliers,
-                             refined.entry_multipliers)
-    return dataclasses.replace(provisional, pontryagin=check, final_error=simulation.final_error,
+    return dataclasses.replace(provisional, final_error=simulation.final_error,
                                solve_time=time.perf_counter() - start)
 
 

@@ -51,7 +51,7 @@ class Transcription:
 
 
 @lru_cache(maxsize=16)
-def _transcription_solver(body: Body, intervals: int, substeps: int):
+def _transcription_solver(body: Body, intervals: int, substeps: int, tolerance: float):
     """The transcription NLP for a body; x0, target and P0 are its parameters.
 
     The drift γ1 is linear in P0, so one solver serves every momentum (as the
@@ -86,7 +86,8 @@ def _transcription_solver(body: Body, intervals: int, substeps: int):
     return ca.nlpsol("transcription", "ipopt",
                      {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
                      {"print_time": False,
-                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": 1e-9}})
+                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
+                                "tol": tolerance}})
 
 
 def _bounds(intervals: int, u_max: float):
@@ -147,7 +148,7 @@ def _resampled(transcription: Transcription, intervals: int):
 
 def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
                substeps: int = 2, guesses: int | None = None, seed: int = 0,
-               warm_start: Transcription | None = None) -> Transcription:
+               warm_start: Transcription | None = None, tolerance: float = 1e-9) -> Transcription:
     """Minimum-time direct transcription from several initial guesses (CasADi, IPOPT).
 
     Parameters
@@ -162,13 +163,15 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         Seed of the random guesses.
     warm_start : Transcription, optional
         Start from this (coarser) answer alone instead of the initial guesses.
+    tolerance : float
+        IPOPT's convergence tolerance.
 
     Raises
     ------
     OptimizationError
         No run converged (the message lists each run's IPOPT status).
     """
-    solver = _transcription_solver(body, int(intervals), int(substeps))
+    solver = _transcription_solver(body, int(intervals), int(substeps), float(tolerance))
     lower, upper = _bounds(int(intervals), float(u_max))
     if warm_start is not None:
         candidates = [_resampled(warm_start, intervals)]
