@@ -43,10 +43,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from ..body import Body
-from ..controls import Arc, arcs_summary, evaluate_arcs, joint_kind
+from ..controls import Arc, arcs_summary, joint_kind
 from ..errors import InvalidInputError, NoDriftError, UnreachableTargetError
 from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
+from ._motion import Motion
 from ._registry import register
 
 __all__ = ["Plan", "plan_bang_bang", "phase_one", "initial_region", "two_switch_time",
@@ -82,7 +83,7 @@ def initial_region(q1: float, q2: float) -> int:
 
 
 @dataclass(frozen=True)
-class Plan:
+class Plan(Motion):
     """A two-switch bang-bang plan: phase 1 to the surface, then two arcs on it.
 
     Attributes
@@ -116,16 +117,10 @@ class Plan:
 
     method: ClassVar[str] = "bang-bang"
 
-    body: Body
-    x0: tuple[float, float, float]
-    target: tuple[float, float, float]
-    momentum: float
-    u_max: float
     sequence: str
     region: int
     t1: float
     t2: float
-    T: float
     eta1: float
     eta2: float
     q3_t1: float
@@ -134,11 +129,6 @@ class Plan:
     reduced: ReducedSystem = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
 
     # -- structure ------------------------------------------------------------
-
-    @property
-    def requested_target(self) -> tuple[float, float, float]:
-        """The target as asked for, before any whole-turn shift."""
-        return (self.target[0], self.target[1], self.target[2] - _TWO_PI * self.turns)
 
     @property
     def switching_times(self) -> tuple[float, float]:
@@ -185,13 +175,6 @@ class Plan:
 
     # -- evaluation -----------------------------------------------------------
 
-    def u(self, t: ArrayLike) -> NDArray:
-        """Joint rates at time(s) ``t`` in [0, T] (rad/s): shape (2,) or (N, 2).
-
-        Right-continuous at the switching times.
-        """
-        return evaluate_arcs(self.arcs, t)
-
     def x(self, t: ArrayLike) -> NDArray:
         """The planned state at time(s) ``t`` in [0, T], from the closed forms.
 
@@ -202,10 +185,7 @@ class Plan:
         -------
         ndarray, shape (3,) for scalar ``t``, else (N, 3)
         """
-        t = np.asarray(t, dtype=float)
-        if t.size and (np.any(~np.isfinite(t)) or t.min() < 0.0 or t.max() > self.T):
-            raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {self.T}] s")
-        tt = np.atleast_1d(t)
+        t, tt = self._times(t)
         out = np.empty(tt.shape + (3,))
         u_m = self.u_max
         s = self.first_direction

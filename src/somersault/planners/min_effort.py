@@ -44,9 +44,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..body import Body
-from ..controls import Arc, arcs_summary, evaluate_arcs, joint_kind
+from ..controls import Arc, arcs_summary, joint_kind
 from ..errors import InvalidInputError, OptimizationError, UnreachableTargetError
 from ..quadrature import body_rotation, composite_rule
+from ._motion import Motion
 from ._registry import register
 from .time_optimal._model import casadi_module, symbolic_model
 
@@ -127,7 +128,7 @@ def _guesses(body, x0, target, u_max, momentum, intervals, T, seed):
 
 
 @dataclass(frozen=True)
-class MinEffortPlan:
+class MinEffortPlan(Motion):
     """A minimum-effort motion with a fixed final time: constant rates on equal intervals.
 
     Attributes
@@ -154,12 +155,6 @@ class MinEffortPlan:
 
     method: ClassVar[str] = "min-effort"
 
-    body: Body
-    x0: tuple[float, float, float]
-    target: tuple[float, float, float]
-    momentum: float
-    u_max: float
-    T: float
     arcs: tuple[Arc, ...]
     effort: float
     peak_joint_speed: float
@@ -171,21 +166,9 @@ class MinEffortPlan:
 
     turns: ClassVar[int] = 0
 
-    @property
-    def switching_times(self) -> tuple[float, ...]:
-        """The interval boundaries (s)."""
-        return tuple(arc.t_start for arc in self.arcs[1:])
-
-    def u(self, t: ArrayLike) -> NDArray:
-        """Joint rates at time(s) ``t`` in [0, T] (rad/s): (2,) or (N, 2)."""
-        return evaluate_arcs(self.arcs, t)
-
     def x(self, t: ArrayLike) -> NDArray:
         """The state at time(s) ``t`` in [0, T]: exact (linear joints, Gauss–Legendre θ)."""
-        t = np.asarray(t, dtype=float)
-        times = np.atleast_1d(t)
-        if times.size and (np.any(~np.isfinite(times)) or times.min() < 0 or times.max() > self.T):
-            raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {self.T}] s")
+        t, times = self._times(t)
         h = self.T / len(self.arcs)
         index = np.minimum((times / h).astype(int), len(self.arcs) - 1)
         out = np.empty(times.shape + (3,))

@@ -54,8 +54,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import InvalidInputError, OptimizationError
+from ...errors import OptimizationError
 from ...quadrature import body_rotation
+from .._motion import Motion
 from .._registry import register
 from ._model import free_joints, symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
@@ -90,7 +91,7 @@ FINE_INTERVAL = 0.02
 
 
 @dataclass(frozen=True)
-class TimeOptimalPlan:
+class TimeOptimalPlan(Motion):
     """The minimum-time motion: arcs per joint at ±u_max or on singular arcs.
 
     Attributes
@@ -130,12 +131,6 @@ class TimeOptimalPlan:
 
     method: ClassVar[str] = "time-optimal"
 
-    body: Body
-    x0: tuple[float, float, float]
-    target: tuple[float, float, float]
-    momentum: float
-    u_max: float
-    T: float
     arcs: tuple[Arc, ...]
     turns: int
     transcription: Transcription = field(repr=False)
@@ -147,16 +142,6 @@ class TimeOptimalPlan:
     final_error: NDArray = field(repr=False)
     solve_time: float
     _trajectory: Any = field(repr=False, compare=False, default=None)
-
-    @property
-    def requested_target(self) -> tuple[float, float, float]:
-        """The target as asked for, before any whole-turn shift."""
-        return (self.target[0], self.target[1], self.target[2] - _TWO_PI * self.turns)
-
-    @property
-    def switching_times(self) -> tuple[float, ...]:
-        """Times at which any joint's arc changes (s)."""
-        return tuple(arc.t_start for arc in self.arcs[1:])
 
     @cached_property
     def pontryagin(self) -> PontryaginCheck:
@@ -203,10 +188,7 @@ class TimeOptimalPlan:
 
 
 def _evaluate_trajectory(plan: TimeOptimalPlan, t: ArrayLike) -> NDArray:
-    t = np.asarray(t, dtype=float)
-    times = np.atleast_1d(t)
-    if times.size and (np.any(~np.isfinite(times)) or times.min() < 0 or times.max() > plan.T):
-        raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {plan.T}] s")
+    t, times = plan._times(t)
     out = np.empty(times.shape + (3,))
     pieces = plan._trajectory
     for index, (kind, arc, start, dense) in enumerate(pieces):
