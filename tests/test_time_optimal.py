@@ -86,6 +86,15 @@ def test_zero_momentum_falling_cat(nam2003):
     assert cat.T > 0 and len(cat.arcs) >= 3  # shape loops turn the body
 
 
+def test_a_state_at_its_target_needs_no_time(nam2003):
+    still = plan(nam2003, (0.3, -0.2, 1.0), (0.3, -0.2, 1.0), u_max=4.0, momentum=70.0,
+                 method="time-optimal")
+    assert still.T == 0.0 and still.pontryagin.holds
+    result = simulate(nam2003, still.x0, still, momentum=70.0)
+    np.testing.assert_array_equal(result.final_error, 0.0)
+    json.dumps(still.summary())
+
+
 def test_negative_momentum_and_modulo_2pi(nam2003):
     backwards = plan(nam2003, (0.5, -0.3, 1.0), (0.0, 0.0, 1.0 - 2 * math.pi), u_max=5.0,
                      momentum=-60.0, method="time-optimal")

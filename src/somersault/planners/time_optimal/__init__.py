@@ -207,6 +207,21 @@ def _evaluate_trajectory(plan: TimeOptimalPlan, t: ArrayLike) -> NDArray:
     return out[0] if t.ndim == 0 else out
 
 
+def _at_target(body: Body, x0, momentum: float, u_max: float) -> TimeOptimalPlan:
+    """The motion of zero duration of a body that is already at its target."""
+    x0 = tuple(float(v) for v in x0)
+    nothing = Transcription(intervals=0, T=0.0, u=np.zeros((0, 2)), x=np.array([x0]),
+                            status="already at the target", guess="none", runs=(),
+                            solve_time=0.0)
+    arc = Arc(0.0, 0.0, (0.0, 0.0), ("0", "0"))
+    return TimeOptimalPlan(
+        body=body, x0=x0, target=x0, momentum=momentum, u_max=u_max, T=0.0, arcs=(arc,),
+        turns=0, transcription=nothing, coarse_transcription=nothing,
+        refinement_status="already at the target", singular_arcs="none",
+        terminal_multipliers=np.zeros(3), entry_multipliers=np.zeros(0),
+        final_error=np.zeros(3), solve_time=0.0, _trajectory=(("bang", arc, np.array(x0), None),))
+
+
 def _candidate_turns(x0, target, modulo_2pi: bool) -> list[int]:
     if not modulo_2pi:
         return [0]
@@ -242,6 +257,8 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     from ...simulation import simulate  # noqa: PLC0415  (the independent check)
 
     start = time.perf_counter()
+    if tuple(x0) == tuple(target):
+        return _at_target(body, x0, momentum, u_max)
     model = symbolic_model(body, float(momentum))
     best = None
     failures = []

@@ -77,6 +77,10 @@ class PontryaginCheck:
 def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers, entry_multipliers=(),
                      *, tolerance: float = 1e-5) -> PontryaginCheck:
     """Integrate the costate backwards and test the first-order conditions (see PontryaginCheck)."""
+    if plan.T == 0.0:  # nothing moves: the conditions hold vacuously
+        return PontryaginCheck(costate_final=(0.0, 0.0, 0.0), hamiltonian=0.0,
+                               sign_violation=0.0, switch_residual=0.0, singular_residual=0.0,
+                               entry_multipliers=(), scale=1.0, tolerance=tolerance, holds=True)
     model = symbolic_model(plan.body, float(plan.momentum))
     nu = np.asarray(terminal_multipliers, float)
 
