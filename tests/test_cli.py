@@ -126,3 +126,16 @@ def test_python_dash_m_and_the_console_script(tmp_path):
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2
     assert bad.stderr.strip() == "somersault: error: u_max must be > 0, got -1.0"
+
+
+def test_plan_with_a_final_time(capsys):
+    assert main(["plan", *PAPER, "--final-time", "2.2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert abs(data["T"] - 2.2) <= 1e-12 and data["u_max"] < 4.0
+    assert main(["plan", *PAPER, "--final-time", "2.2", "--method", "min-effort"]) == 0
+    out = capsys.readouterr().out
+    assert "effort" in out and "2.200000" in out
+    assert main(["plan", *PAPER, "--method", "min-effort"]) == 2
+    assert "final_time is required" in capsys.readouterr().err
+    assert main(["plan", *PAPER, "--final-time", "-1"]) == 2
+    assert "final_time must be > 0" in capsys.readouterr().err

@@ -44,12 +44,15 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
                         help="allow the target angle to be shifted by whole turns")
     parser.add_argument("--method", default="bang-bang", choices=sorted(METHODS),
                         help="planning method (default: bang-bang, the paper's two-switch plan)")
+    parser.add_argument("--final-time", type=float,
+                        help="prescribed final time, s (bang-bang lowers its joint speed to meet "
+                             "it; required by min-effort)")
 
 
 def _make_plan(args: argparse.Namespace):
     body = Body.from_spec(args.body)
     return plan(body, args.x0, args.target, u_max=args.u_max, momentum=args.momentum,
-                modulo_2pi=args.modulo_2pi, method=args.method)
+                modulo_2pi=args.modulo_2pi, method=args.method, final_time=args.final_time)
 
 
 def _print_table(rows: Sequence[tuple[str, str]]) -> None:
@@ -67,8 +70,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         return 0
     if the_plan.method == "bang-bang":
         rows = _two_switch_rows(the_plan)
-    else:
+    elif the_plan.method == "time-optimal":
         rows = _time_optimal_rows(the_plan)
+    else:
+        rows = [("method", the_plan.method), ("T [s]", f"{the_plan.T:.6f}"),
+                ("effort [rad^2/s]", f"{the_plan.effort:.6f}"),
+                ("peak joint speed [rad/s]", f"{the_plan.peak_joint_speed:.6f}"),
+                ("intervals", str(len(the_plan.arcs))), ("IPOPT status", the_plan.status)]
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
     _print_table(rows)
