@@ -238,3 +238,12 @@ def test_there_are_examples():
 def test_animation_writer_refuses_too_few_frames(paper_plan, tmp_path):
     with pytest.raises(ValueError, match="frames must be >= 2"):
         write_animation(paper_plan, tmp_path, frames=1)
+
+
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path, capsys):
+    blocker = tmp_path / "a file"
+    blocker.write_text("")
+    for out in (blocker, blocker / "inside"):
+        assert main(["reproduce", "--out", str(out), "--no-mp4"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "out must be a folder that can be created" in err

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from pathlib import Path
 
 from .errors import InvalidInputError
 
-__all__ = ["finite_scalar", "positive_scalar", "finite_vector"]
+__all__ = ["finite_scalar", "positive_scalar", "finite_vector", "output_folder"]
 
 
 def finite_scalar(field: str, value: object) -> float:
@@ -59,3 +60,14 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
         if not math.isfinite(number):
             raise InvalidInputError(f"{field}[{index}]", item, "must be finite")
     raise AssertionError("unreachable")  # pragma: no cover
+
+
+def output_folder(field: str, path: object) -> Path:
+    """``path`` as a folder that exists (created with its parents if needed), or raise."""
+    folder = Path(path)  # type: ignore[arg-type]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InvalidInputError(field, str(path), f"must be a folder that can be created "
+                                f"({error.strerror or error})") from None
+    return folder

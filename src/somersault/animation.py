@@ -17,6 +17,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ._validation import output_folder
 from .figures import COLOURS, _postures
 from .kinematics import SegmentPositions
 from .simulation import simulate
@@ -156,8 +157,7 @@ def write_animation(plan, out_dir: str | Path, *, stem: str = "animation",
     """
     from PIL import Image
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = output_folder("out", out_dir)
     if frames is None:
         frames = default_frame_count(plan.T, fps)
     _, images = render_frames(plan, frames=frames, title=title, flight=flight)

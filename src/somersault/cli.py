@@ -345,7 +345,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exit_.code or 0)
     try:
         return args.run(args)
-    except SomersaultError as error:
+    except (SomersaultError, OSError) as error:
+        # OSError: a file the user named cannot be read or written.
         message = " ".join(str(error).split())
         print(f"somersault: error: {message}", file=sys.stderr)
         return EXIT_USAGE

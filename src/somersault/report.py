@@ -14,6 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from .animation import write_animation
+from ._validation import output_folder
 from .figures import motion_figures
 from .paper import EXAMPLE, Comparison, PaperExample, compare_with_paper
 from .simulation import Simulation, simulate
@@ -34,8 +35,7 @@ def write_figures(plan, out_dir: str | Path, *, simulation: Simulation | None = 
     list of Path
         The files written.
     """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = output_folder("out", out_dir)
     written = []
     for name, plot in motion_figures(plan, simulation).items():
         for extension in formats:
