@@ -216,3 +216,28 @@ def test_without_mujoco_the_message_names_the_extra():
 
 def test_example_target_is_the_plans(paper_plan):
     assert EXAMPLE.target == paper_plan.target
+
+
+def test_an_arc_too_short_to_drive_is_folded_into_the_next(nam2003):
+    # Phase 1 lasts 1.25e-10 s: no drive can realise it, and it moves nothing.
+    p = plan(nam2003, (1e-9, 0.0, 0.0), (0.0, 0.0, 3.0), u_max=4.0, momentum=70.0)
+    assert 0 < p.t1 < 1e-9
+    result = verify(nam2003, p)
+    assert abs(result.theta_error) <= 2e-5 and result.model_discrepancy <= 1e-7
+
+
+def test_zero_momentum_plans_report_drift_on_a_physical_scale(nam2003):
+    p = plan(nam2003, (0.3, -0.2, 0.0), (0.0, 0.0, 0.5), u_max=4.0, momentum=0.0,
+             method="min-effort", final_time=3.0)
+    result = verify(nam2003, p)
+    assert abs(result.initial_momentum) < 1e-12
+    assert result.momentum_drift <= 1e-6
+    assert abs(result.theta_error) <= 2e-5
+
+
+def test_a_time_optimal_motion_ending_on_a_singular_arc(nam2003):
+    p = plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0, momentum=0.0,
+             method="time-optimal")
+    assert any("singular" in arc.kind for arc in p.arcs)
+    result = verify(nam2003, p)
+    assert abs(result.theta_error) <= 2e-5

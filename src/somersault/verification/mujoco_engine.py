@@ -88,6 +88,9 @@ MIN_INERTIA = 1e-10
 GRAVITY = 9.81
 """m/s², when gravity is switched on."""
 
+SHORTEST_ARC = 1e-7
+"""s: arcs of a plan shorter than this are not driven (see :func:`_step_grid`)."""
+
 IMPULSE_STEP = 0.05
 """Length of the two steps that carry a switch's impulse, as a fraction of the timestep.
 
@@ -252,40 +255,60 @@ def _step_grid(plan, timestep: float):
     reference rate is its mean over the step (Simpson's rule, so that the
     servo's integrated reference keeps to the planned joint angles) and the
     acceleration its slope.
+
+    Arcs shorter than :data:`SHORTEST_ARC` are not driven: their impulses
+    would overlap, and at the joint speeds of a plan they move a joint by less
+    than 1e-6 rad. Their time goes to the next driven arc (or the last).
+
+    Returns
+    -------
+    driven : list of (Arc, t_start, t_end)
+    steps : list of tuples
     """
-    arcs = [arc for arc in plan.arcs if arc.duration > 0.0]
+    driven, pending = [], 0.0
+    for arc in plan.arcs:
+        if arc.duration <= SHORTEST_ARC:
+            pending += arc.duration
+            continue
+        driven.append([arc, arc.t_start - pending, arc.t_end])
+        pending = 0.0
+    if not driven:
+        return driven, []
+    driven[-1][2] += pending
 
     def rate(arc, t: float) -> np.ndarray:
+        t = min(max(t, arc.t_start), arc.t_end)
         return np.asarray(arc.input(t, plan.x(t) if arc.law is not None else None), dtype=float)
 
-    boundary = [min(IMPULSE_STEP * timestep, 0.5 * a.duration, 0.5 * b.duration)
-                for a, b in zip(arcs, arcs[1:])]
+    lengths = [end - start for _, start, end in driven]
+    boundary = [min(IMPULSE_STEP * timestep, 0.5 * a, 0.5 * b)
+                for a, b in zip(lengths, lengths[1:])]
     steps = []
     zero = np.zeros(2)
-    for k, arc in enumerate(arcs):
+    for k, (arc, t_start, t_end) in enumerate(driven):
         left = boundary[k - 1] if k > 0 else 0.0
-        right = boundary[k] if k < len(arcs) - 1 else 0.0
-        interior = arc.duration - left - right
+        right = boundary[k] if k < len(driven) - 1 else 0.0
+        interior = (t_end - t_start) - left - right
         start, end = rate(arc, arc.t_start), rate(arc, arc.t_end)
         if left:
-            previous = rate(arcs[k - 1], arcs[k - 1].t_end)
+            previous = rate(driven[k - 1][0], driven[k - 1][0].t_end)
             steps.append((left, 0.25 * (previous + 3.0 * start), zero, "after", start - previous))
         count = math.ceil(interior / timestep - 1e-9) if interior > 0 else 0
         if count and arc.law is None:
             steps += [(interior / count, start, zero, None, None)] * count
         elif count:
             h = interior / count
-            t = arc.t_start + left + h * np.arange(count + 1)
+            t = np.minimum(t_start + left + h * np.arange(count + 1), t_end)
             values = np.array([rate(arc, time) for time in t])
             middles = np.array([rate(arc, time) for time in t[:-1] + 0.5 * h])
             for i in range(count):
                 mean = (values[i] + 4.0 * middles[i] + values[i + 1]) / 6.0
                 steps.append((h, mean, (values[i + 1] - values[i]) / h, None, None))
         if right:
-            following = rate(arcs[k + 1], arcs[k + 1].t_start)
+            following = rate(driven[k + 1][0], driven[k + 1][0].t_start)
             steps.append((right, 0.25 * (3.0 * end + following), zero, "before",
                           following - end))
-    return arcs, steps
+    return driven, steps
 
 
 class _WarningCatcher:
@@ -311,8 +334,9 @@ def run(body: Body, plan, *, accurate: bool = False, **overrides) -> Verificatio
                 else MujocoSettings(**overrides))
     model_body = engine_body(body)
     momentum = plan.momentum
-    arcs, steps = _step_grid(plan, settings.timestep)
-    u0 = plan.u(0.0) if arcs else np.zeros(2)
+    driven, steps = _step_grid(plan, settings.timestep)
+    u0 = (np.asarray(driven[0][0].input(0.0, np.asarray(plan.x0)), dtype=float) if driven
+          else np.zeros(2))
     qpos0, qvel0 = initial_state(model_body, plan.x0, u0, momentum, settings.takeoff_velocity)
 
     # Effective inertia of each joint with the base free, smallest along the plan.
@@ -390,8 +414,9 @@ def run(body: Body, plan, *, accurate: bool = False, **overrides) -> Verificatio
     discrepancy = float(np.max(np.abs(qpos[:, 2] - replay)))
     drive_lag = float(replay[-1] - simulation.final_state[2])
     planned = plan.x(np.clip(times, 0.0, plan.T))
-    scale = abs(momenta[0]) if momenta[0] != 0 else (
-        model_body.inertia_range[1] * float(np.max(np.abs([a.u for a in arcs] or [1.0]))))
+    # Relative to P0; for a plan without momentum, to I_max·u_max (the
+    # engine's own initial value is then rounding noise, not a scale).
+    scale = abs(momentum) if momentum != 0 else model_body.inertia_range[1] * plan.u_max
     result = Verification(
         engine="mujoco",
         theta_error=float(final[2] - target[2]),
