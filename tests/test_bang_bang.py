@@ -203,3 +203,11 @@ def test_body_must_be_a_body():
 def test_plan_is_frozen(paper_plan):
     with pytest.raises(dataclasses.FrozenInstanceError):
         paper_plan.T = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("momentum, u_max, error", [
+    (1e-15, 4.0, NoDriftError), (70.0, 1e300, NoDriftError), (1e-13, 4.0, UnreachableTargetError),
+])
+def test_vanishing_drift_and_endless_plans_are_refused(nam2003, momentum, u_max, error):
+    with pytest.raises(error):
+        plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), u_max=u_max, momentum=momentum)

@@ -260,3 +260,26 @@ def test_gravity_does_not_change_the_rotation_of_a_dive(slow_dive):
     floating = somersault.verify(slow_dive.body, planned.plan)
     assert abs(falling.theta_error - floating.theta_error) < 1e-9
     assert falling.initial_momentum == pytest.approx(70.0, rel=1e-12)
+
+
+def test_the_range_reaches_up_to_where_the_target_goes_out_of_reach(nam2003):
+    """Below about 0.17 rad/s the target is out of reach; T is largest at that edge."""
+    x0, target = (-0.5, 0.0, -0.5 * math.pi), (0.0, 0.0, 2.5 * math.pi)
+    from somersault.planners.bang_bang import two_switch_range
+
+    low, high = two_switch_range(nam2003, x0, target, u_max=4.0, momentum=70.0)
+    edge = brentq(lambda u: 0.5 if math.isfinite(two_switch_time(
+        nam2003, x0, target, speed=u, momentum=70.0)) else -0.5, 0.1, 0.2, xtol=1e-13)
+    assert high == pytest.approx(two_switch_time(nam2003, x0, target, speed=edge + 1e-12,
+                                                 momentum=70.0), abs=1e-9)
+    just_inside = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, final_time=high - 1e-3)
+    assert just_inside.T == pytest.approx(high - 1e-3, abs=1e-12)
+
+
+def test_zero_momentum_dives_get_an_error_not_a_crash(nam2003):
+    dive = Dive(nam2003, 0.0, 4.0, Flight(takeoff_velocity=1.0, drop=10.0), somersaults=0.0,
+                takeoff_posture=(-0.5, 0.0, 0.0))
+    with pytest.raises(somersault.UnreachableTargetError):
+        feasible_range(dive, "bang-bang")
+    with pytest.raises(DiveError):
+        plan_dive(dive)

@@ -40,7 +40,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from ..body import Body
 from ..controls import Arc, arcs_summary, joint_kind
@@ -265,10 +265,20 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
         return plan_bang_bang(body, x0, target, u_max=speed, momentum=momentum)
     solved = _two_switch(body, x0, target, u_max, momentum, modulo_2pi)
     t1, eta1, q3_t1, reduced, orders = solved
+    if not _has_drift(reduced):
+        raise NoDriftError(
+            f"momentum {momentum!r} kg·m²/s is too small for the joint speed {u_max!r} rad/s: "
+            "the drift term m0·P0/u_max vanishes against the inertias in floating point "
+            "(W4 = W5), so the two-switch plan cannot turn the body")
     feasible = sorted((o for o in orders if o.turns is not None), key=lambda o: o.T)
     if not feasible:
         raise UnreachableTargetError(_unreachable_message(reduced, t1, eta1, q3_t1, target,
                                                           momentum))
+    if feasible[0].T > LONGEST_PLAN:
+        raise UnreachableTargetError(
+            f"the two-switch plan would last {feasible[0].T:.6g} s (more than {LONGEST_PLAN:g} s): "
+            f"the momentum {momentum!r} kg·m²/s turns the body too slowly for this target at "
+            f"joint speed {u_max!r} rad/s")
     region = initial_region(x0[0] - target[0], x0[1] - target[1])
 
     def build(order: _Order, alternatives: tuple[Plan, ...] = ()) -> Plan:
@@ -302,24 +312,82 @@ def _two_switch(body: Body, x0, target, u_max: float, momentum: float, modulo_2p
 
 def two_switch_time(body: Body, x0, target, *, speed: float, momentum: float) -> float:
     """T of the faster two-switch plan at joint speed ``speed`` (s); nan where none reaches the target."""
-    *_, orders = _two_switch(body, x0, target, speed, momentum, False)
+    if momentum == 0.0:
+        return math.nan
+    *_, reduced, orders = _two_switch(body, x0, target, speed, momentum, False)
+    if not _has_drift(reduced):
+        return math.nan
     return min((o.T for o in orders if o.turns is not None), default=math.nan)
 
 
+def _has_drift(reduced: ReducedSystem) -> bool:
+    """False where W4 − W5 = −2 m0 P0/u_m has vanished (or overflowed) in floating point."""
+    c = reduced.arc_difference_factor
+    return c != 0.0 and math.isfinite(c)
+
+
+LONGEST_PLAN = 1e5
+"""s: a two-switch plan longer than this (a day) is refused as out of reach."""
+
 SPEED_GRID = np.geomspace(1e-3, 1.0, 25)
 """Joint speeds scanned, as fractions of u_max, when a final time is prescribed."""
+
+
+def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
+                   extrema: bool) -> list[tuple[float, float]]:
+    """(speed, T) on :data:`SPEED_GRID` × u_max, with the extrema of T refined if asked.
+
+    Refined are the edges where the target goes out of reach between two grid
+    speeds (by bisection) and each grid point that is a local minimum or
+    maximum (by bounded Brent minimisation between its neighbours).
+    """
+    samples = [(f * u_max, two_switch_time(body, x0, target, speed=f * u_max, momentum=momentum))
+               for f in SPEED_GRID]
+    if not extrema:
+        return samples
+    refined = list(samples)
+    # Where the target goes out of reach between two grid speeds, close in on
+    # the edge (T may be largest or smallest there) by bisection.
+    for (a, Ta), (b, Tb) in zip(samples, samples[1:]):
+        if math.isfinite(Ta) == math.isfinite(Tb):
+            continue
+        inside, outside = (a, b) if math.isfinite(Ta) else (b, a)
+        for _ in range(60):
+            middle = 0.5 * (inside + outside)
+            if middle in (inside, outside):
+                break
+            if math.isfinite(two_switch_time(body, x0, target, speed=middle, momentum=momentum)):
+                inside = middle
+            else:
+                outside = middle
+        refined.append((inside, two_switch_time(body, x0, target, speed=inside,
+                                                momentum=momentum)))
+    for i in range(1, len(samples) - 1):
+        (a, Ta), (v, Tv), (b, Tb) = samples[i - 1], samples[i], samples[i + 1]
+        if not (math.isfinite(Ta) and math.isfinite(Tv) and math.isfinite(Tb)):
+            continue
+        for sign in (1.0, -1.0):  # a minimum of T, then a maximum
+            if sign * Tv <= sign * Ta and sign * Tv <= sign * Tb:
+                found = minimize_scalar(
+                    lambda speed, sign=sign: sign * two_switch_time(body, x0, target,
+                                                                    speed=speed,
+                                                                    momentum=momentum),
+                    bounds=(a, b), method="bounded", options={"xatol": 1e-12 * b})
+                if math.isfinite(found.fun):
+                    refined.append((float(found.x), sign * float(found.fun)))
+    return sorted(refined)
 
 
 def two_switch_range(body: Body, x0, target, *, u_max: float,
                      momentum: float) -> tuple[float, float]:
     """The final times the two-switch plan reaches with joint speeds from 0.1 % to 100 % of u_max (s).
 
-    The smallest and largest T over :data:`SPEED_GRID` (T is not monotone in
-    the speed, and a target may be out of reach at some speeds).
+    The smallest and largest T over :data:`SPEED_GRID`, with the extrema of T
+    between grid points refined (T is not monotone in the speed, and a target
+    may be out of reach at some speeds).
     """
-    times = [two_switch_time(body, x0, target, speed=f * u_max, momentum=momentum)
-             for f in SPEED_GRID]
-    valid = [T for T in times if math.isfinite(T)]
+    valid = [T for _, T in _speed_samples(body, x0, target, u_max, momentum, True)
+             if math.isfinite(T)]
     if not valid:
         raise UnreachableTargetError(
             f"no two-switch plan reaches the target at any joint speed up to u_max = {u_max!r} "
@@ -334,9 +402,11 @@ def speed_for_final_time(body: Body, x0, target, *, u_max: float, momentum: floa
     T is evaluated in closed form on :data:`SPEED_GRID` × u_max, from the
     lowest speed up; the first bracket of T − final_time is closed with
     ``brentq``, each trial again in closed form. T is not monotone in the
-    speed, so several speeds may land at ``final_time``: the lowest is taken
-    (two crossings closer together than one grid step, a speed ratio of 1.33,
-    can be missed).
+    speed, so several speeds may land at ``final_time``: the lowest is taken.
+    If the grid shows no bracket, the extrema of T between grid points are
+    refined and searched again, which finds the crossings near an extremum
+    that the grid steps over (two crossings of one grid step with no extremum
+    between them cannot occur).
 
     Raises
     ------
@@ -344,22 +414,21 @@ def speed_for_final_time(body: Body, x0, target, *, u_max: float, momentum: floa
         No speed up to ``u_max`` lands at ``final_time``; the message gives the
         range that can be reached.
     """
-    speeds = SPEED_GRID * u_max
-
     def miss(speed: float) -> float:
         return two_switch_time(body, x0, target, speed=speed, momentum=momentum) - final_time
 
-    values = [miss(v) for v in speeds]
-    for (a, fa), (b, fb) in zip(zip(speeds, values), zip(speeds[1:], values[1:])):
-        if not (math.isfinite(fa) and math.isfinite(fb)):
-            continue
-        if fa == 0.0:
-            return float(a)
-        if fa * fb < 0.0:
-            return float(brentq(miss, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps))
-    if math.isfinite(values[-1]) and values[-1] == 0.0:
-        return float(speeds[-1])
-    valid = [v + final_time for v in values if math.isfinite(v)]
+    for extrema in (False, True):
+        samples = _speed_samples(body, x0, target, u_max, momentum, extrema)
+        for (a, Ta), (b, Tb) in zip(samples, samples[1:]):
+            if not (math.isfinite(Ta) and math.isfinite(Tb)):
+                continue
+            if Ta == final_time:
+                return float(a)
+            if (Ta < final_time) != (Tb < final_time) and Tb != final_time:
+                return float(brentq(miss, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps))
+        if samples[-1][1] == final_time:
+            return float(samples[-1][0])
+    valid = [T for _, T in samples if math.isfinite(T)]
     reach = (f"[{min(valid):.6g}, {max(valid):.6g}] s" if valid else "no final time at all")
     raise UnreachableTargetError(
         f"final_time {final_time!r} s is out of reach of the two-switch plan: with joint speeds "
