@@ -149,6 +149,19 @@ def test_least_momentum_for_the_paper_dive(nam2003):
                  momentum=solution.infeasible_below, method="time-optimal")
     assert below.T > FAST.flight_time
     assert (solution.momentum - solution.infeasible_below) / solution.momentum <= 2e-3
+    # Starting from no momentum at all finds the same answer.
+    assert least_momentum(Dive(nam2003, 0.0, 4.0, FAST)).momentum == pytest.approx(
+        solution.momentum, rel=2e-3)
+
+
+def test_a_dive_the_limbs_alone_can_do_needs_no_momentum(nam2003, capsys):
+    dive = Dive(nam2003, 70.0, 4.0, FAST, somersaults=0.0)
+    solution = least_momentum(dive)
+    assert solution.momentum == 0.0 and solution.infeasible_below is None
+    assert solution.minimum_time <= FAST.flight_time
+    assert main([*DIVE[:-2], "--somersaults", "0", "--takeoff-velocity", "4",
+                 "--solve-for", "momentum"]) == 0
+    assert "the limbs alone can do it" in capsys.readouterr().out
 
 
 def test_mujoco_with_gravity_follows_the_parabola_and_lands(slow_dive):

@@ -230,8 +230,9 @@ def _cmd_dive(args: argparse.Namespace) -> int:
         else:
             _print_table([
                 ("flight time [s]", f"{the_dive.flight_time:.6f}"),
-                ("least momentum [kg m^2/s]", f"{solution.momentum:.6g}   (not possible at "
-                                              f"{solution.infeasible_below:.6g})"),
+                ("least momentum [kg m^2/s]", f"{solution.momentum:.6g}" + (
+                    "   (the limbs alone can do it)" if solution.infeasible_below is None
+                    else f"   (not possible at {solution.infeasible_below:.6g})")),
                 ("minimum time there [s]", f"{solution.minimum_time:.6f}"),
                 ("margin [s]", f"{solution.margin:.3e}"),
             ])

@@ -313,34 +313,39 @@ class MomentumSolution:
         The time-optimal T at ``momentum`` (s).
     margin : float
         flight time − minimum_time (s), >= 0.
-    infeasible_below : float
-        A momentum (same sign) at which the dive is not possible; the answer
-        lies between the two, within ``tolerance`` relative.
+    infeasible_below : float or None
+        A momentum (same sign) at which the dive was found not possible; the
+        answer lies between the two, within ``tolerance`` relative. None when
+        the dive is possible without any momentum.
     iterations : int
     """
 
     momentum: float
     minimum_time: float
     margin: float
-    infeasible_below: float
+    infeasible_below: float | None
     iterations: int
 
 
 def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float = 16.0,
                    intervals: int = 40) -> MomentumSolution:
-    """Bisection over |P0|: the least momentum whose minimum time fits in the flight time.
+    """The least |P0| (with the dive's sign) whose minimum time fits in the flight time.
 
     Each trial asks the time-optimal method's multi-start transcription (on
     ``intervals`` intervals: its T can only be above the exact minimum, so a
-    momentum it accepts is enough); the answer is then confirmed, and its
-    margin measured, with the full time-optimal method. Starts from the dive's
-    momentum, doubling it (up to ``largest_factor`` times) until the dive is
-    possible; a momentum of 0 is tried as the lower end.
+    momentum it accepts is enough). A momentum of 0 is tried first (limbs
+    alone can turn a body, slowly). Otherwise the search starts from the larger
+    of |P0| and the momentum that would turn the stretched body through the
+    dive's rotation in the flight time, doubling it (up to ``largest_factor``
+    times) until the dive is possible, and bisects down to ``tolerance``
+    (relative). The bisection assumes that more momentum never makes the dive
+    harder between the bracketing momenta; the answer is confirmed, and its
+    margin measured, with the full time-optimal method.
 
     Raises
     ------
     DiveError
-        Not possible even with ``largest_factor`` times the momentum.
+        Not possible even with ``largest_factor`` times the starting momentum.
     """
     from .planners.time_optimal import transcribe  # noqa: PLC0415
 
@@ -359,28 +364,32 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
         except SomersaultError:
             return False
 
-    reference = max(abs(dive.momentum), 1.0)
-    high = reference
+    def confirmed(magnitude: float, below: float | None) -> MomentumSolution:
+        fastest = plan(dive.body, x0, target, u_max=dive.u_max, momentum=sign * magnitude,
+                       method="time-optimal")
+        return MomentumSolution(momentum=sign * magnitude, minimum_time=fastest.T,
+                                margin=T_f - fastest.T,
+                                infeasible_below=None if below is None else sign * below,
+                                iterations=iterations)
+
+    if possible(0.0):
+        return confirmed(0.0, None)
+    rotation = abs(target[2] - x0[2])
+    scale = dive.body.inertia_range[1] * rotation / T_f  # the stretched body, turning steadily
+    reference = max(abs(dive.momentum), scale, 1e-6)
+    low, high = 0.0, reference
     while not possible(high):
         if high >= largest_factor * reference:
             raise DiveError(f"the dive is not possible within its flight time {T_f:.6g} s even "
                             f"with a momentum of {sign * high:.6g} kg·m²/s")
-        high *= 2.0
-    low = 0.0
-    if not possible(0.0):
-        while high - low > tolerance * high:
-            middle = 0.5 * (low + high)
-            if possible(middle):
-                high = middle
-            else:
-                low = middle
-    else:
-        high = 0.0
-    fastest = plan(dive.body, x0, target, u_max=dive.u_max, momentum=sign * high,
-                   method="time-optimal")
-    return MomentumSolution(momentum=sign * high, minimum_time=fastest.T,
-                            margin=T_f - fastest.T, infeasible_below=sign * low,
-                            iterations=iterations)
+        low, high = high, 2.0 * high
+    while high - low > tolerance * high:
+        middle = 0.5 * (low + high)
+        if possible(middle):
+            high = middle
+        else:
+            low = middle
+    return confirmed(high, low)
 
 
 def verify_dive(dive_plan: DivePlan, **settings):
