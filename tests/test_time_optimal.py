@@ -39,6 +39,8 @@ def test_the_fastest_motion_beats_the_two_switch_plan_and_lands(fastest, paper_p
                 assert abs(arc.u[j]) == 4.0
     assert any("singular" in arc.kind for arc in fastest.arcs)
     assert fastest.singular_arcs == "law"
+    # A grid can only be slower than the exact answer.
+    assert fastest.T <= fastest.transcription.T
 
 
 def test_agrees_with_a_much_finer_reference_transcription(fastest):
@@ -84,6 +86,8 @@ def test_zero_momentum_falling_cat(nam2003):
     result = simulate(nam2003, cat.x0, cat, momentum=0.0)
     assert np.max(np.abs(result.final_error)) <= 1e-7
     assert cat.T > 0 and len(cat.arcs) >= 3  # shape loops turn the body
+    assert cat.T <= cat.transcription.T
+    assert cat.pontryagin.holds
 
 
 def test_a_state_at_its_target_needs_no_time(nam2003):
@@ -121,7 +125,17 @@ def test_random_bodies_beat_or_match_the_two_switch_plan(seed):
     fastest = plan(body, x0, target, u_max=5.0, momentum=momentum, method="time-optimal")
     two_switch = plan(body, x0, target, u_max=5.0, momentum=momentum, modulo_2pi=False)
     assert fastest.T <= two_switch.T
+    assert fastest.T <= fastest.transcription.T * (1 + 1e-6)
     assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
+
+
+def test_never_slower_than_its_own_transcription(nam2003):
+    """A case whose first structure missed an arc (found by an independent review)."""
+    x0 = (0.30473822317597543, -0.5309795966603521, 0.0)
+    target = (-0.06505244777485797, 0.4741861932592554, 7.386065648651293)
+    fastest = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, method="time-optimal")
+    assert fastest.T <= fastest.transcription.T * (1 + 1e-6)
+    assert fastest.pontryagin.hamiltonian <= 1e-6
 
 
 def test_the_reference_transcription_uses_several_guesses(fastest):

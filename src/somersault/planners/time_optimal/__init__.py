@@ -58,7 +58,7 @@ from ...errors import OptimizationError
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
-from ._model import free_joints, symbolic_model
+from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import build_arcs, refine, refine_piecewise, sub_arcs
 from .structure import detect_structure, structure_of, structure_text
@@ -85,6 +85,11 @@ SIMULATION_TOLERANCE = 1e-7
 """rad: the largest final error, by independent simulation, of a returned motion."""
 
 
+SLOWER_TOLERANCE = 1e-4
+"""Relative: a refined motion this much slower than its transcription is still returned.
+
+Beyond it the method raises :class:`OptimizationError`: the structure read
+off the grid misses an arc."""
 FINE_INTERVAL = 0.02
 """s: the longest interval of the transcription whose structure is refined."""
 """s: the longest RK4 step of the refinement's shooting on singular arcs."""
@@ -254,7 +259,6 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         No convergence (with IPOPT's status) or a motion that fails the
         simulation check.
     """
-    from ...simulation import simulate  # noqa: PLC0415  (the independent check)
 
     start = time.perf_counter()
     if tuple(x0) == tuple(target):
@@ -279,52 +283,72 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
     fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
-    transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                               intervals=fine, warm_start=coarse)
-    structure = detect_structure(transcription, u_max)
-    failures = []
-    for refined in _refinements(body, x0, shifted, structure, transcription, u_max, momentum,
-                                failures):
-        arcs, pieces = build_arcs(body, model, refined, x0, u_max, momentum)
-        T = float(sum(arc.duration for arc in arcs))
-        provisional = TimeOptimalPlan(
-            body=body, x0=tuple(x0), target=tuple(shifted), momentum=momentum, u_max=u_max,
-            T=T, arcs=arcs, turns=turns, transcription=transcription,
-            coarse_transcription=coarse, refinement_status=refined.status,
-            singular_arcs=refined.singular if any(
-                "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
-            terminal_multipliers=refined.terminal_multipliers,
-            entry_multipliers=refined.entry_multipliers, final_error=np.zeros(3),
-            solve_time=0.0, _trajectory=pieces)
-        simulation = simulate(body, x0, provisional, momentum=momentum, target=shifted)
-        error = float(np.max(np.abs(simulation.final_error)))
-        if error <= SIMULATION_TOLERANCE:
-            break
-        failures.append(f"the refined motion ({refined.singular} on singular arcs) fails the "
-                        f"simulation check: final error {error:.3e} rad > "
-                        f"{SIMULATION_TOLERANCE:.0e} (IPOPT status {refined.status!r})")
-    else:
-        raise OptimizationError("no refinement of the time-optimal structure "
-                                f"{structure_text([k for k, _ in structure])} passed: "
-                                + "; ".join(failures))
-    return dataclasses.replace(provisional, final_error=simulation.final_error,
-                               solve_time=time.perf_counter() - start)
+    failures: list[str] = []
+    slower = None  # the best motion that lands but is slower than its transcription
+    for attempt in range(2):
+        # Attempt 2 reads the structure off a grid twice as fine, for arcs
+        # the first one blurred.
+        transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
+                                   intervals=fine * 2**attempt, warm_start=coarse)
+        structure = detect_structure(transcription, u_max)
+        for refined in _refinements(body, x0, shifted, structure, transcription, u_max,
+                                    momentum, failures):
+            candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
+                                       turns, transcription, coarse)
+            if not error <= SIMULATION_TOLERANCE:
+                failures.append(f"the refined motion ({refined.singular} on singular arcs) "
+                                f"fails the simulation check: final error {error:.3e} rad > "
+                                f"{SIMULATION_TOLERANCE:.0e} (IPOPT status {refined.status!r})")
+                continue
+            # A grid can only be slower than the exact answer: a refinement
+            # slower than its own transcription has the wrong structure.
+            if candidate.T <= transcription.T * (1.0 + 1e-6):
+                return dataclasses.replace(candidate, solve_time=time.perf_counter() - start)
+            if slower is None or candidate.T < slower.T:
+                slower = candidate
+            failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
+                            f"{candidate.T:.9g} s) is slower than its transcription "
+                            f"(T = {transcription.T:.9g} s on {transcription.intervals} "
+                            f"intervals)")
+    if slower is not None and slower.T <= slower.transcription.T * (1.0 + SLOWER_TOLERANCE):
+        return dataclasses.replace(slower, solve_time=time.perf_counter() - start)
+    raise OptimizationError("no refinement of the time-optimal structure "
+                            f"{structure_text([k for k, _ in structure])} passed: "
+                            + "; ".join(failures))
+
+
+def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):
+    """The plan of a refinement and its independent simulation's largest final error."""
+    from ...simulation import simulate  # noqa: PLC0415  (the independent check)
+
+    arcs, pieces = build_arcs(body, model, refined, x0, u_max, momentum)
+    plan = TimeOptimalPlan(
+        body=body, x0=tuple(x0), target=tuple(target), momentum=momentum, u_max=u_max,
+        T=float(sum(arc.duration for arc in arcs)), arcs=arcs, turns=turns,
+        transcription=transcription, coarse_transcription=coarse,
+        refinement_status=refined.status,
+        singular_arcs=refined.singular if any(
+            "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
+        terminal_multipliers=refined.terminal_multipliers,
+        entry_multipliers=refined.entry_multipliers, final_error=np.zeros(3), solve_time=0.0,
+        _trajectory=pieces)
+    simulation = simulate(body, x0, plan, momentum=momentum, target=target)
+    return (dataclasses.replace(plan, final_error=simulation.final_error),
+            float(np.max(np.abs(simulation.final_error))))
 
 
 def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):
     """Refined answers to try, best first (a generator; failures are collected).
 
     First the exact switching-time refinement (the singular-arc law on
-    singular arcs). If it fails on a structure with singular arcs, the
-    structured transcription (free arc durations, piecewise constant rates on
-    the singular arcs), then the exact refinement once more from its answer.
+    singular arcs). Then, if more are asked for, the structured transcription
+    (free arc durations, piecewise constant rates on the singular arcs), and
+    the exact refinement once more on the structure read off its answer.
     """
     try:
         yield refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
     except OptimizationError as error:
         failures.append(str(error))
-    if not any(free_joints(kinds) for kinds, _ in structure):
-        return
     try:
         piecewise = refine_piecewise(body, x0, target, structure, transcription, u_max=u_max,
                                      momentum=momentum)
@@ -339,10 +363,11 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
     polished = [(kinds, duration) for kinds, duration in
                 structure_of(edges, np.array([rates for _, _, _, rates in sub]), u_max)
                 if duration > 1e-6]
-    try:
-        law = refine(body, x0, target, polished, u_max=u_max, momentum=momentum)
-        if law.durations.sum() <= piecewise.durations.sum() * (1 + 1e-9):
-            yield law
-    except OptimizationError as error:
-        failures.append(str(error))
+    if [k for k, _ in polished] != [k for k, _ in structure]:
+        try:
+            law = refine(body, x0, target, polished, u_max=u_max, momentum=momentum)
+            if law.durations.sum() <= piecewise.durations.sum() * (1 + 1e-9):
+                yield law
+        except OptimizationError as error:
+            failures.append(str(error))
     yield piecewise

@@ -25,7 +25,7 @@ class SymbolicModel:
     """CasADi functions of the model for one body, momentum and speed bound."""
 
     rhs: Any  # (x, u) -> ẋ
-    augmented: Any  # (x, λ, u) -> (ẋ, λ̇ = −(∂ẋ/∂x)ᵀ λ, H − 1 = λᵀ ẋ, σ1, σ2)
+    variational: Any  # (x, Λ, u) -> ((ẋ, vec Λ̇), ẋᵀΛ, CΛ): costate basis, H − 1 and σ rows
     gammas: Any  # ψ -> (γ1, γ2, γ3)
     singular: tuple[Any, Any]  # joint j: (ψ, u_other) -> (g_j, u_j singular)
     double_singular: Any  # ψ -> (u1, u2) with both joints singular
@@ -50,11 +50,14 @@ def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
     g = gammas(x[:2])
     xdot = ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])
     rhs = ca.Function("rhs", [x, u], [xdot])
-    lam = ca.SX.sym("lam", 3)
-    augmented = ca.Function("augmented", [x, lam, u], [
-        ca.vertcat(xdot, -ca.mtimes(ca.jacobian(xdot, x).T, lam)),
-        ca.dot(lam, xdot),
-        ca.vertcat(lam[0] + lam[2] * g[1], lam[1] + lam[2] * g[2]),  # σ1, σ2
+    # The costate is linear in its final value ν: λ(t) = Λ(t) ν with
+    # Λ̇ = −(∂ẋ/∂x)ᵀ Λ, Λ(T) = I. Then H − 1 = ẋᵀ Λ ν and σ = C Λ ν with the
+    # rows of C picking σ1 = λ1 + λ3 γ2, σ2 = λ2 + λ3 γ3.
+    Lam = ca.SX.sym("Lam", 3, 3)
+    variational = ca.Function("variational", [x, Lam, u], [
+        ca.vertcat(xdot, ca.vec(-ca.mtimes(ca.jacobian(xdot, x).T, Lam))),
+        ca.mtimes(xdot.T, Lam),
+        ca.mtimes(ca.vertcat(ca.horzcat(1, 0, g[1]), ca.horzcat(0, 1, g[2])), Lam),
     ])
     dgamma = ca.jacobian(gamma, psi)  # rows γ1..γ3, columns ψ1, ψ2
     curl = dgamma[1, 1] - dgamma[2, 0]  # ∂γ2/∂ψ2 − ∂γ3/∂ψ1
@@ -72,7 +75,8 @@ def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
     double = ca.Function("double_singular", [psi], [ca.vertcat(-dgamma[0, 1] / curl,
                                                               dgamma[0, 0] / curl)])
     drift_gradient = ca.Function("drift_gradient", [psi], [dgamma[0, :].T])
-    return SymbolicModel(rhs=rhs, augmented=augmented, gammas=gammas, singular=tuple(singular),
+    return SymbolicModel(rhs=rhs, variational=variational, gammas=gammas,
+                         singular=tuple(singular),
                      double_singular=double, drift_gradient=drift_gradient)
 
 

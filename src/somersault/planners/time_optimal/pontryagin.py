@@ -19,39 +19,47 @@ __all__ = ["PontryaginCheck", "pontryagin_check"]
 
 @dataclass(frozen=True)
 class PontryaginCheck:
-    """How well a motion satisfies Pontryagin's necessary conditions.
+    """How well a motion satisfies Pontryagin's first-order necessary conditions.
 
-    The costate is integrated backwards along the motion from λ(T) = ν, the
-    refinement's multipliers of the terminal constraints (λ0 = 1, λ3 constant).
-    Switching functions are compared with ``scale``, their largest magnitude
-    over the motion.
+    With λ0 = 1 (the normal case) the costate is linear in its final value
+    ν = λ(T): λ(t) = Λ(t) ν, with Λ the adjoint of the variational equations
+    integrated backwards from Λ(T) = I along the motion. ν is the least-squares
+    solution of the conditions that fix it: H(t) = 0 at every sample (free
+    final time), σ_j = 0 at the switches of joint j and along its singular
+    arcs. The residuals of that fit, and the sign condition
+    ``u_j = −u_max sign σ_j`` on the bang arcs (which is not fitted), are the
+    check. Switching functions are compared with ``scale``, their largest
+    magnitude over the motion.
 
     Attributes
     ----------
     costate_final : (float, float, float)
-        ν = λ(T).
+        The fitted ν = λ(T).
+    refinement_costate : (float, float, float)
+        The refinement's multipliers of its terminal constraints, for
+        comparison (they agree with ν unless a singular arc's entry
+        condition, which the refinement imposes, shares the sensitivity).
     hamiltonian : float
         max |H(t)|, which must vanish for a free final time.
     sign_violation : float
-        Largest σ_i(t)·sign(u_i(t))/scale on the bang arcs (<= 0 if
-        ``u_i = −u_m sign σ_i`` holds everywhere; a positive value is a
-        violation).
+        Largest σ_j(t)·sign(u_j(t))/scale on the bang arcs (<= 0 where
+        ``u_j = −u_max sign σ_j`` holds everywhere; positive is a violation).
     switch_residual : float
-        Largest |σ_i|/scale at the switches of joint i.
+        Largest |σ_j|/scale at the switches of joint j.
     singular_residual : float
         Largest |σ_j|/scale on the singular arcs of joint j (0 without any).
     entry_multipliers : tuple of float
-        Multipliers of the imposed conditions g(ψ) = 0 at the singular arcs'
-        entries; near zero when the condition is a consequence of optimality
-        rather than a restriction.
+        The refinement's multipliers of the entry conditions g(ψ) = 0 of its
+        singular arcs.
     scale : float
     tolerance : float
         The tolerance the conditions are held to.
     holds : bool
-        All four checked conditions hold to ``tolerance``.
+        All four conditions hold to ``tolerance``.
     """
 
     costate_final: tuple[float, float, float]
+    refinement_costate: tuple[float, float, float]
     hamiltonian: float
     sign_violation: float
     switch_residual: float
@@ -62,7 +70,8 @@ class PontryaginCheck:
     holds: bool
 
     NOT_CHECKED: ClassVar[str] = ("second-order conditions (generalised Legendre–Clebsch on "
-                                  "singular arcs, no conjugate points) are not checked")
+                                  "singular arcs, no conjugate points) and the abnormal case "
+                                  "λ0 = 0 are not checked")
 
     def summary(self) -> dict[str, Any]:
         """Plain values for JSON."""
@@ -71,66 +80,82 @@ class PontryaginCheck:
                 "switch_residual": self.switch_residual,
                 "singular_residual": self.singular_residual,
                 "entry_multipliers": list(self.entry_multipliers),
-                "costate_final": list(self.costate_final), "not_checked": self.NOT_CHECKED}
+                "costate_final": list(self.costate_final),
+                "refinement_costate": list(self.refinement_costate),
+                "not_checked": self.NOT_CHECKED}
 
 
-def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers, entry_multipliers=(),
-                     *, tolerance: float = 1e-5) -> PontryaginCheck:
-    """Integrate the costate backwards and test the first-order conditions (see PontryaginCheck)."""
+SAMPLES_PER_ARC = 21
+
+
+def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers=(0.0, 0.0, 0.0),
+                     entry_multipliers=(), *, tolerance: float = 1e-5) -> PontryaginCheck:
+    """Fit the costate to the first-order conditions and test them (see PontryaginCheck)."""
+    refinement = tuple(float(v) for v in terminal_multipliers)
+    entries = tuple(float(v) for v in entry_multipliers)
     if plan.T == 0.0:  # nothing moves: the conditions hold vacuously
-        return PontryaginCheck(costate_final=(0.0, 0.0, 0.0), hamiltonian=0.0,
-                               sign_violation=0.0, switch_residual=0.0, singular_residual=0.0,
-                               entry_multipliers=(), scale=1.0, tolerance=tolerance, holds=True)
+        return PontryaginCheck(costate_final=(0.0, 0.0, 0.0), refinement_costate=refinement,
+                               hamiltonian=0.0, sign_violation=0.0, switch_residual=0.0,
+                               singular_residual=0.0, entry_multipliers=entries, scale=1.0,
+                               tolerance=tolerance, holds=True)
     model = symbolic_model(plan.body, float(plan.momentum))
-    nu = np.asarray(terminal_multipliers, float)
 
     def backwards(arc):
         def f(_, y):
-            rates, _, _ = model.augmented(y[:3], y[3:], arc.input(0.0, y[:3]))
+            rates, _, _ = model.variational(y[:3], y[3:].reshape(3, 3, order="F"),
+                                            arc.input(0.0, y[:3]))
             return np.asarray(rates).ravel()
         return f
 
-    samples = []  # (t, u, arc), with σ and H − 1 alongside
-    sigma, hamiltonian = [], []
-    y = np.concatenate([np.asarray(plan.x(plan.T)), nu])
+    samples = []  # (t, u, arc, row of H − 1, rows of σ)
+    y = np.concatenate([np.asarray(plan.x(plan.T)), np.eye(3).ravel(order="F")])
     for arc in reversed(plan.arcs):
-        times = np.linspace(arc.t_end, arc.t_start, 21)
+        if arc.duration <= 0.0:
+            continue
+        times = np.linspace(arc.t_end, arc.t_start, SAMPLES_PER_ARC)
         solution = solve_ivp(backwards(arc), (arc.t_end, arc.t_start), y, method="DOP853",
                              rtol=1e-10, atol=1e-12, t_eval=times)
         for t, state in zip(solution.t, solution.y.T):
             u = arc.input(t, state[:3])
-            _, h_minus_one, s = model.augmented(state[:3], state[3:], u)
-            samples.append((t, u, arc))
-            sigma.append(np.asarray(s).ravel())
-            hamiltonian.append(1.0 + float(h_minus_one))
+            _, h_row, s_rows = model.variational(state[:3], state[3:].reshape(3, 3, order="F"), u)
+            samples.append((t, u, arc, np.asarray(h_row).ravel(), np.asarray(s_rows)))
         y = solution.y[:, -1]
-    sigma = np.array(sigma)
+
+    def singular(kind: str) -> bool:
+        return kind in ("singular", "0")
+
+    # The conditions that fix ν: H = 0 everywhere, σ_j = 0 at the switches of
+    # joint j and on its singular arcs.
+    switches = [(after.t_start, j) for before, after in zip(plan.arcs, plan.arcs[1:])
+                for j in (0, 1) if before.kind[j] != after.kind[j]]
+    rows, rhs = [], []
+    for t, u, arc, h_row, s_rows in samples:
+        rows.append(h_row)
+        rhs.append(-1.0)
+        for j in (0, 1):
+            at_switch = any(abs(t - ts) <= 1e-12 and j == js for ts, js in switches)
+            if singular(arc.kind[j]) or at_switch:
+                rows.append(s_rows[j])
+                rhs.append(0.0)
+    nu, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+    sigma = np.array([s_rows @ nu for *_, s_rows in samples])
+    hamiltonian = np.array([1.0 + h_row @ nu for *_, h_row, _ in samples])
     scale = float(np.max(np.abs(sigma))) or 1.0
     sign_violation, switch_residual, singular_residual = -np.inf, 0.0, 0.0
-    for (t, u, arc), s in zip(samples, sigma):
+    for (t, u, arc, _, _), s in zip(samples, sigma):
         for j in (0, 1):
-            if arc.kind[j] in ("singular", "0"):
+            if singular(arc.kind[j]):
                 singular_residual = max(singular_residual, abs(s[j]) / scale)
-            else:
-                interior = arc.t_start < t < arc.t_end
-                if interior:
-                    sign_violation = max(sign_violation, s[j] * math.copysign(1.0, u[j]) / scale)
-    # At each switch of joint j (its kind changes between consecutive arcs).
-    by_time = {}
-    for (t, _, _), s in zip(samples, sigma):
-        by_time.setdefault(round(t, 12), s)
-    for before, after in zip(plan.arcs, plan.arcs[1:]):
-        s = by_time[round(after.t_start, 12)]
-        for j in (0, 1):
-            if before.kind[j] != after.kind[j]:
+            elif arc.t_start < t < arc.t_end:
+                sign_violation = max(sign_violation, s[j] * math.copysign(1.0, u[j]) / scale)
+            if any(abs(t - ts) <= 1e-12 and j == js for ts, js in switches):
                 switch_residual = max(switch_residual, abs(s[j]) / scale)
     hamiltonian_max = float(np.max(np.abs(hamiltonian)))
     sign_violation = float(sign_violation if np.isfinite(sign_violation) else -1.0)
     holds = bool(hamiltonian_max <= tolerance and sign_violation <= tolerance
                  and switch_residual <= tolerance and singular_residual <= tolerance)
     return PontryaginCheck(
-        costate_final=tuple(float(v) for v in nu), hamiltonian=hamiltonian_max,
-        sign_violation=sign_violation, switch_residual=float(switch_residual),
-        singular_residual=float(singular_residual),
-        entry_multipliers=tuple(float(v) for v in entry_multipliers), scale=scale,
-        tolerance=tolerance, holds=holds)
+        costate_final=tuple(float(v) for v in nu), refinement_costate=refinement,
+        hamiltonian=hamiltonian_max, sign_violation=sign_violation,
+        switch_residual=float(switch_residual), singular_residual=float(singular_residual),
+        entry_multipliers=entries, scale=scale, tolerance=tolerance, holds=holds)
