@@ -203,3 +203,20 @@ def test_without_casadi_the_message_names_the_extra():
                             check=False)
     assert result.returncode == 2
     assert "'optimal' extra" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_modulo_2pi_finds_a_target_a_whole_turn_away(nam2003):
+    x0 = (0.3, -0.2, 1.0)
+    already = plan(nam2003, x0, (0.3, -0.2, 1.0 + 2 * math.pi), u_max=4.0, momentum=70.0,
+                   method="time-optimal", modulo_2pi=True)
+    assert already.T == 0.0 and already.turns == -1
+    assert already.requested_target[2] == pytest.approx(1.0 + 2 * math.pi)
+
+
+def test_a_target_a_hair_ahead_along_the_drift(nam2003):
+    x0 = (0.3, -0.2, 1.0)
+    nudge = plan(nam2003, x0, (0.3, -0.2, 1.0 + 1e-4), u_max=4.0, momentum=70.0,
+                 method="time-optimal")
+    drift = float(somersault.dynamics.body_rate(nam2003, x0, (0.0, 0.0), 70.0))
+    assert nudge.T <= 1e-4 / drift * (1 + 1e-9)  # holding still would take this long
+    assert np.max(np.abs(simulate(nam2003, x0, nudge, momentum=70.0).final_error)) <= 1e-7

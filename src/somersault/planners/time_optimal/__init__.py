@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import OptimizationError
+from ...errors import OptimizationError, SomersaultError
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
@@ -227,11 +227,27 @@ def _at_target(body: Body, x0, momentum: float, u_max: float) -> TimeOptimalPlan
         final_error=np.zeros(3), solve_time=0.0, _trajectory=(("bang", arc, np.array(x0), None),))
 
 
-def _candidate_turns(x0, target, modulo_2pi: bool) -> list[int]:
+def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
+                     modulo_2pi: bool) -> list[int]:
+    """Whole turns to add to the target angle and try (just 0 without ``modulo_2pi``).
+
+    Those that bring the target within a turn or two of the start, and those
+    around the two-switch plan's own choice (which knows how far the drift
+    carries the body while the joints travel).
+    """
     if not modulo_2pi:
         return [0]
     centre = math.floor((x0[2] - target[2]) / _TWO_PI)
-    return [centre - 1, centre, centre + 1, centre + 2]
+    candidates = {centre - 1, centre, centre + 1, centre + 2}
+    try:
+        from ..bang_bang import plan_bang_bang  # noqa: PLC0415  (a sibling method)
+
+        two_switch = plan_bang_bang(body, tuple(x0), tuple(target), u_max=u_max,
+                                    momentum=momentum, modulo_2pi=True)
+        candidates |= {two_switch.turns - 1, two_switch.turns, two_switch.turns + 1}
+    except SomersaultError:
+        pass
+    return sorted(candidates)
 
 
 @register("time-optimal")
@@ -266,8 +282,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     model = symbolic_model(body, float(momentum))
     best = None
     failures = []
-    for turns in _candidate_turns(x0, target, modulo_2pi):
+    for turns in _candidate_turns(body, x0, target, u_max, momentum, modulo_2pi):
         shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
+        if shifted == tuple(x0):  # a whole number of turns away: already there
+            return dataclasses.replace(_at_target(body, x0, momentum, u_max), turns=turns)
         try:
             # The coarse grid only has to pick the basin: a loose tolerance will do.
             transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,

@@ -93,6 +93,9 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     constraints = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry, *bounds_rate)
     n_equal = 3 + int(sum(e.numel() for e in entry))
     n_rate = constraints.numel() - n_equal
+    if len(kinds) < n_equal:
+        raise OptimizationError(f"the structure {structure_text(kinds)} has {len(kinds)} arcs, "
+                                f"too few for its {n_equal} end and entry conditions")
     solver = ca.nlpsol("refinement", "ipopt",
                        {"x": durations, "f": ca.sum1(durations), "g": constraints},
                        {"print_time": False,

@@ -44,7 +44,7 @@ def _joint_runs(values: NDArray, edges: NDArray, u_max: float, tolerance: float)
         before = runs[index - 1][0] if index > 0 else None
         after = runs[index + 1][0] if index + 1 < len(runs) else None
         t0, t1 = edges[first], edges[last]
-        if before in "+-" and after in "+-" and before != after and before is not None:
+        if before in ("+", "-") and after in ("+", "-") and before != after:
             u_b = u_max if before == "+" else -u_max
             u_a = -u_b
             widths = np.diff(edges[first:last + 1])

@@ -95,7 +95,7 @@ def _bounds(intervals: int, u_max: float):
     lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
     lower[3 * (intervals + 1):-1] = -u_max
     upper[3 * (intervals + 1):-1] = u_max
-    lower[-1] = 1e-4
+    lower[-1] = 1e-9
     return lower, upper
 
 
