@@ -59,10 +59,28 @@ def test_modulo_2pi_flag(capsys):
     assert status == 0 and json.loads(out)["turns"] == 1
 
 
-def test_reproduce_prints_the_table(capsys):
-    status, out, _ = run(capsys, "reproduce")
+def test_reproduce_prints_the_table(capsys, tmp_path):
+    status, out, _ = run(capsys, "reproduce", "--out", str(tmp_path / "out"), "--no-mp4")
     assert status == 0
     assert "0.9628" in out and "DISAGREES" not in out
+    assert (tmp_path / "out" / "report.md").is_file()
+
+
+def test_negative_numbers_in_exponent_form_are_values_not_options(capsys):
+    # argparse alone would read "-1e1" as an unknown option and "-5e-1" likewise.
+    args = replace_option(PAPER, "--x0", "-5e-1", "0", "-1.5707963267948966")
+    status, out, err = run(capsys, "plan", *args, "--json")
+    assert status == 0 and err == ""
+    assert round(json.loads(out)["T"], 4) == 1.9256
+    # The mirror image of the paper's dive: momentum -70, every angle negated.
+    mirror = replace_option(replace_option(replace_option(PAPER, "--momentum", "-7e1"),
+                                           "--x0", "5e-1", "0", "1.5707963267948966"),
+                            "--target", "0", "0", "-7.853981633974483")
+    status, out, err = run(capsys, "plan", *mirror, "--json")
+    assert status == 0 and err == ""
+    assert round(json.loads(out)["T"], 4) == 1.9256 and json.loads(out)["sequence"] == "+-"
+    status, _, err = run(capsys, "plan", *replace_option(PAPER, "--u-max", "-inf"))
+    assert status == 2 and err.strip() == "somersault: error: u_max must be finite, got -inf"
 
 
 def replace_option(args, option, *values):

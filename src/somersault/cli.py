@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
+import warnings
 from pathlib import Path
 from typing import Sequence
 
@@ -22,7 +24,16 @@ EXIT_USAGE = 2
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error in one line (no usage dump)."""
+    """argparse that reports a usage error in one line (no usage dump).
+
+    It also reads ``-1e1``, ``-inf`` and ``-nan`` as (negative) numbers, not
+    as options; argparse's own rule knows only ``-1`` and ``-1.5``.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_USAGE, f"somersault: error: {message}\n")
@@ -345,7 +356,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exit_:  # usage errors (status 2) and --help (status 0)
         return int(exit_.code or 0)
     try:
-        return args.run(args)
+        # Numerical warnings (overflow on absurd inputs, say) would add lines to
+        # stderr; the outcome is reported in the one error line, or in the result.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return args.run(args)
     except (SomersaultError, OSError) as error:
         # OSError: a file the user named cannot be read or written.
         message = " ".join(str(error).split())
