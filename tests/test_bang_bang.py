@@ -184,7 +184,17 @@ def test_zero_momentum_is_refused_with_the_reason(nam2003):
     (dict(momentum=math.nan), "momentum"), (dict(x0=(0.0, math.nan, 0.0)), "x0[1]"),
     (dict(target=(0.0, 0.0, math.inf)), "target[2]"), (dict(x0=(0.0, 0.0)), "x0"),
     (dict(target=(0.0, 0.0, 0.0, 0.0)), "target"), (dict(x0="abc"), "x0"),
-    (dict(method="fastest"), "method"),
+    (dict(method="fastest"), "method"), (dict(method=["bang-bang"]), "method"),
+    (dict(momentum=True), "momentum"), (dict(u_max=True), "u_max"),
+    (dict(modulo_2pi="yes"), "modulo_2pi"), (dict(x0={0.0, 1.0, 2.0}), "x0"),
+    (dict(target={"a": 0.0, "b": 0.0, "c": 1.0}), "target"), (dict(x0=(0.0, True, 0.0)), "x0[1]"),
+    (dict(x0=np.zeros((3, 1))), "x0"), (dict(target=(0.0, 0.0, 1e300)), "target[2]"),
+    (dict(x0=(-2e6, 0.0, 0.0)), "x0[0]"), (dict(speed=3.0), "speed"),
+    (dict(method="min-effort", final_time=2.0, intervals=1), "intervals"),
+    (dict(method="min-effort", final_time=2.0, intervals=10.5), "intervals"),
+    (dict(method="time-optimal", seed=-1), "seed"), (dict(momentum=1e308), "momentum"),
+    (dict(u_max=1e-308), "u_max"), (dict(u_max=1e300), "u_max"),
+    (dict(final_time=1e300), "final_time"),
 ])
 def test_bad_arguments_name_the_field(nam2003, kwargs, field):
     arguments = dict(x0=X0, target=TARGET, u_max=4.0, momentum=70.0)
@@ -193,6 +203,14 @@ def test_bad_arguments_name_the_field(nam2003, kwargs, field):
         plan(nam2003, **arguments)
     assert info.value.field == field
     assert str(info.value).startswith(field)
+
+
+def test_the_angle_limit_is_inclusive_and_a_generator_is_a_vector(nam2003):
+    # 1e6 rad is accepted (then refused as a day-long plan, for its own reason).
+    with pytest.raises(UnreachableTargetError):
+        plan(nam2003, X0, (0.0, 0.0, 1e6), u_max=4.0, momentum=70.0)
+    result = plan(nam2003, (v for v in X0), iter(TARGET), u_max=4.0, momentum=70.0)
+    assert round(result.T, 4) == 1.9256
 
 
 def test_body_must_be_a_body():
@@ -206,7 +224,7 @@ def test_plan_is_frozen(paper_plan):
 
 
 @pytest.mark.parametrize("momentum, u_max, error", [
-    (1e-15, 4.0, NoDriftError), (70.0, 1e300, NoDriftError), (1e-13, 4.0, UnreachableTargetError),
+    (1e-15, 4.0, NoDriftError), (1e-10, 1e6, NoDriftError), (1e-13, 4.0, UnreachableTargetError),
 ])
 def test_vanishing_drift_and_endless_plans_are_refused(nam2003, momentum, u_max, error):
     with pytest.raises(error):

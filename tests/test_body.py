@@ -5,9 +5,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from somersault import Body, BodyFileError, InvalidInputError
+from somersault.body import VALUE_RANGE
 
 VALID = dict(M=40.0, m1=10.0, m2=15.0, l1=0.6, l2=0.9, r=0.15, J=1.054, J1=0.0, J2=0.0)
 
@@ -40,6 +42,28 @@ def test_inertias_must_be_finite_and_non_negative(name, value):
         Body(**{**VALID, name: value})
     assert info.value.field == name
     assert repr(value) in str(info.value)
+
+
+@pytest.mark.parametrize("name, value", [(name, value) for name in ("M", "l1", "J2")
+                                          for value in (1e300, 1e13)]
+                         + [(name, value) for name in ("m2", "r") for value in (1e-300, 1e-13)])
+def test_values_far_outside_any_body_are_refused_before_they_overflow(name, value):
+    with pytest.raises(InvalidInputError, match=f"{name} must lie in") as info:
+        Body(**{**VALID, name: value})
+    assert info.value.field == name
+
+
+def test_a_tiny_inertia_is_harmless_and_accepted():
+    body = Body(**{**VALID, "J1": 1e-300})
+    assert body.J1 == 1e-300 and np.all(np.isfinite(body.coefficients.matrix))
+
+
+def test_the_edges_of_the_value_range_are_accepted_and_finite():
+    low, high = VALUE_RANGE
+    for name in ("M", "l1", "J"):
+        for value in (0.0 if name == "J" else low, high):
+            body = Body(**{**VALID, name: value})
+            assert np.all(np.isfinite(body.coefficients.matrix))
 
 
 @pytest.mark.parametrize("value", ["heavy", None, True, [1.0]])

@@ -157,3 +157,31 @@ def test_plan_with_a_final_time(capsys):
     assert "final_time is required" in capsys.readouterr().err
     assert main(["plan", *PAPER, "--final-time", "-1"]) == 2
     assert "final_time must be > 0" in capsys.readouterr().err
+
+
+def test_a_plan_that_misses_in_simulation_exits_1_with_one_line(capsys, tmp_path):
+    # Three coinciding CGs but for a tiny body inertia: near ψ = (π, π) the
+    # inertia almost vanishes, and the closed forms and the simulation part.
+    nearly_singular = body_file(tmp_path, "M = 40.0\nm1 = 10.0\nm2 = 15.0\nl1 = 0.3\n"
+                                          "l2 = 0.3\nr = 0.3\nJ = 1e-9\nJ1 = 0.0\nJ2 = 0.0\n")
+    args = replace_option(replace_option(PAPER, "--body", nearly_singular),
+                          "--target", "3.1415", "3.1415", "7.853981633974483")
+    status, out, err = run(capsys, "plan", *args, "--modulo-2pi", "--json")
+    assert status == 1
+    assert max(abs(e) for e in json.loads(out)["final_error"]) > 1e-6
+    assert err.count("\n") == 1 and "does not land on the target" in err
+    # The same body away from that posture lands.
+    status, out, err = run(capsys, "plan", *replace_option(args, "--target", "3", "3", "7.85"),
+                           "--modulo-2pi", "--json")
+    assert status == 0 and err == ""
+
+
+def test_absurd_numbers_give_one_line_and_no_warning(tmp_path):
+    # Numbers that overflow inside NumPy would print RuntimeWarnings of their own.
+    for args in (replace_option(PAPER, "--momentum", "1e308"),
+                 replace_option(PAPER, "--u-max", "1e-308"),
+                 replace_option(PAPER, "--target", "0", "0", "1e300")):
+        done = subprocess.run([sys.executable, "-m", "somersault", "plan", *args],
+                              capture_output=True, text=True, check=False)
+        assert done.returncode == 2, (args, done.stderr)
+        assert done.stderr.count("\n") == 1 and done.stderr.startswith("somersault: error: ")

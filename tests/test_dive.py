@@ -179,7 +179,10 @@ def test_mujoco_with_gravity_follows_the_parabola_and_lands(slow_dive):
     (dict(takeoff_velocity=-2.0), "takeoff_velocity"),
     (dict(takeoff_velocity=math.inf), "takeoff_velocity"), (dict(gravity=0.0), "gravity"),
     (dict(gravity=-9.81), "gravity"), (dict(horizontal_velocity=math.nan), "horizontal_velocity"),
-    (dict(takeoff_velocity=0.0, drop=0.0), "drop"),
+    (dict(takeoff_velocity=0.0, drop=0.0), "drop"), (dict(drop=1e300), "drop"),
+    (dict(takeoff_velocity=1e300), "takeoff_velocity"), (dict(gravity=1e-300), "gravity"),
+    (dict(gravity=1e300), "gravity"), (dict(horizontal_velocity=-1e300), "horizontal_velocity"),
+    (dict(drop=True), "drop"),
 ])
 def test_bad_flights_name_the_field(kwargs, field):
     arguments = dict(takeoff_velocity=4.0, drop=10.0)
@@ -193,6 +196,9 @@ def test_bad_flights_name_the_field(kwargs, field):
     (dict(somersaults=-1.0), "somersaults"), (dict(somersaults=math.nan), "somersaults"),
     (dict(u_max=0.0), "u_max"), (dict(takeoff_posture=(0.0, 0.0)), "takeoff_posture"),
     (dict(entry_joints=(0.0, math.inf)), "entry_joints[1]"), (dict(momentum=math.nan), "momentum"),
+    (dict(momentum=1e308), "momentum"), (dict(u_max=1e-308), "u_max"),
+    (dict(somersaults=1e300), "somersaults"), (dict(takeoff_posture=(0.0, 0.0, 1e300)),
+                                              "takeoff_posture[2]"),
 ])
 def test_bad_dives_name_the_field(nam2003, kwargs, field):
     arguments = dict(body=nam2003, momentum=70.0, u_max=4.0, flight=FAST)

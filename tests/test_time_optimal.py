@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import somersault
-from somersault import NoDriftError, OptimizationError, plan, simulate, verify
+from somersault import InvalidInputError, NoDriftError, OptimizationError, plan, simulate, verify
 from somersault.cli import main
 from somersault.figures import plot_comparison
 from somersault.paper import EXAMPLE
@@ -70,6 +70,19 @@ def test_x_and_u_are_vectorised_and_continuous(fastest):
     for arc in fastest.arcs[1:]:
         before, after = fastest.x([arc.t_start - 1e-9, arc.t_start])
         np.testing.assert_allclose(before, after, atol=1e-7)
+
+
+def test_x_and_u_keep_the_shape_of_a_2d_time_array(fastest, paper_plan):
+    t = np.linspace(0.0, fastest.T, 12).reshape(3, 4)
+    for motion in (fastest, paper_plan):
+        u, x = motion.u(t), motion.x(t)
+        assert u.shape == (3, 4, 2) and x.shape == (3, 4, 3)
+        np.testing.assert_array_equal(u.reshape(12, 2), motion.u(t.ravel()))
+        np.testing.assert_array_equal(x.reshape(12, 3), motion.x(t.ravel()))
+    with pytest.raises(InvalidInputError, match="must be a time"):
+        fastest.x("a")
+    with pytest.raises(InvalidInputError, match="must be a time"):
+        fastest.u(["a"])
 
 
 def test_mujoco_confirms_the_landing(fastest):

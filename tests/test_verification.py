@@ -175,7 +175,9 @@ def test_a_disagreement_beyond_the_lag_fails_loudly_with_both_numbers(paper_plan
     (dict(timestep=0.0), "timestep"), (dict(stiffness=-1.0), "stiffness"),
     (dict(timestep=math.nan), "timestep"), (dict(takeoff_velocity=(0.0, math.inf)),
                                             "takeoff_velocity"),
-    (dict(engine="bullet"), "engine"),
+    (dict(engine="bullet"), "engine"), (dict(timestep=1e-300), "timestep"),
+    (dict(timestep=0.5), "timestep"), (dict(stiffness=1e300), "stiffness"),
+    (dict(damping_ratio=1e3), "damping_ratio"), (dict(stiffness=True), "stiffness"),
 ])
 def test_bad_settings_name_the_field(paper_plan, nam2003, kwargs, field):
     with pytest.raises(InvalidInputError) as info:

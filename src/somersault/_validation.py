@@ -7,16 +7,31 @@ the planner's hot path; each error names the field and the value.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Set
 from pathlib import Path
+
+import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["finite_scalar", "positive_scalar", "finite_vector", "output_folder"]
+__all__ = ["ANGLE_LIMIT", "finite_scalar", "positive_scalar", "finite_vector", "angle_vector",
+           "integer_option", "rate_bound", "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT",
+           "output_folder"]
+
+#: Largest accepted |angle| (rad), about 159 000 turns. Beyond it the spacing
+#: of doubles (1.9e-9 rad at 1e7) eats into the planners' 1e-9 accuracy, and
+#: whole-turn arithmetic on 1e300 would return nonsense.
+ANGLE_LIMIT = 1e6
 
 
 def finite_scalar(field: str, value: object) -> float:
-    """Return ``value`` as a float, or raise if it is not a finite real number."""
+    """Return ``value`` as a float, or raise if it is not a finite real number.
+
+    ``True`` and ``False`` are refused: a flag passed where a number belongs is
+    a mistake, not the number 1 or 0.
+    """
+    if isinstance(value, bool):
+        raise InvalidInputError(field, value, "must be a real number, not a bool")
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -34,23 +49,56 @@ def positive_scalar(field: str, value: object) -> float:
     return number
 
 
+#: Accepted joint-speed bounds u_max (rad/s) and momenta |P0| (kg·m²/s): wide
+#: enough for any body, narrow enough that m0·P0/u_max stays a sane double.
+RATE_RANGE = (1e-6, 1e6)
+MOMENTUM_LIMIT = 1e9
+
+
+def rate_bound(field: str, value: object) -> float:
+    """A joint-speed bound (rad/s): finite, > 0 and inside :data:`RATE_RANGE`."""
+    number = positive_scalar(field, value)
+    if not RATE_RANGE[0] <= number <= RATE_RANGE[1]:
+        raise InvalidInputError(field, value, f"must lie in [{RATE_RANGE[0]:g}, "
+                                f"{RATE_RANGE[1]:g}] rad/s")
+    return number
+
+
+def momentum_value(field: str, value: object) -> float:
+    """An angular momentum (kg·m²/s): finite, of either sign, ``|P0| <= MOMENTUM_LIMIT``."""
+    number = finite_scalar(field, value)
+    if abs(number) > MOMENTUM_LIMIT:
+        raise InvalidInputError(field, value, f"must be within ±{MOMENTUM_LIMIT:g} kg·m²/s")
+    return number
+
+
 def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
-    """Return ``value`` as a tuple of ``length`` finite floats, or raise."""
-    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+    """Return ``value`` as a tuple of ``length`` finite floats, or raise.
+
+    Strings, sets and mappings are refused (a set has no order, a dict would
+    give its keys), and so are arrays of more than one dimension and bools
+    among the components.
+    """
+    if (isinstance(value, (str, bytes, Set, Mapping)) or not isinstance(value, Iterable)
+            or getattr(value, "ndim", 1) != 1):
         raise InvalidInputError(field, value, f"must be a sequence of {length} numbers")
-    try:
-        numbers = tuple(map(float, value))  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        numbers = None
-    if numbers is not None and len(numbers) == length and all(map(math.isfinite, numbers)):
-        return numbers
+    items = value if isinstance(value, (tuple, list)) else list(value)
+    if len(items) == length:
+        try:
+            numbers = tuple(map(float, items))
+        except (TypeError, ValueError):
+            numbers = None
+        if (numbers is not None and all(map(math.isfinite, numbers))
+                and not any(isinstance(item, bool) for item in items)):
+            return numbers
     # Something is wrong: find the first culprit for the message.
-    items = list(value)  # type: ignore[call-overload]
     if len(items) != length:
         raise InvalidInputError(
             field, value, f"must have {length} components, not {len(items)}"
         )
     for index, item in enumerate(items):
+        if isinstance(item, bool):
+            raise InvalidInputError(f"{field}[{index}]", item, "must be a real number, not a bool")
         try:
             number = float(item)
         except (TypeError, ValueError):
@@ -60,6 +108,26 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
         if not math.isfinite(number):
             raise InvalidInputError(f"{field}[{index}]", item, "must be finite")
     raise AssertionError("unreachable")  # pragma: no cover
+
+
+def integer_option(field: str, value: object, minimum: int, maximum: int | None = None) -> int:
+    """Return ``value`` as an int in ``[minimum, maximum]``, or raise (bools refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidInputError(field, value, "must be an integer")
+    if value < minimum or (maximum is not None and value > maximum):
+        bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise InvalidInputError(field, value, f"must be {bound}")
+    return int(value)
+
+
+def angle_vector(field: str, value: object, length: int) -> tuple[float, ...]:
+    """:func:`finite_vector` for angles (rad): also ``|angle| <= ANGLE_LIMIT``."""
+    numbers = finite_vector(field, value, length)
+    for index, number in enumerate(numbers):
+        if abs(number) > ANGLE_LIMIT:
+            raise InvalidInputError(f"{field}[{index}]", number,
+                                    f"must be within ±{ANGLE_LIMIT:g} rad")
+    return numbers
 
 
 def output_folder(field: str, path: object) -> Path:

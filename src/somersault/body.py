@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import BodyFileError, InvalidInputError
 
-__all__ = ["Body", "MassCoefficients", "PRESETS"]
+__all__ = ["Body", "MassCoefficients", "PRESETS", "VALUE_RANGE"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,11 @@ class MassCoefficients:
         return matrix
 
 
+#: Accepted magnitudes of the fields of :class:`Body` (SI units); inertias may
+#: be anything from 0 to the upper bound.
+VALUE_RANGE = (1e-12, 1e12)
+
+
 @dataclass(frozen=True)
 class Body:
     r"""A planar body of three rigid links: body (trunk), arm and leg.
@@ -71,6 +76,10 @@ class Body:
     J, J1, J2 : float
         Moments of inertia of the body, the arm and the leg about their own
         CGs (kg·m²), finite and >= 0.
+
+    Masses and lengths must lie in :data:`VALUE_RANGE` = [1e-12, 1e12] and
+    inertias in [0, 1e12], so that the products of Appendix I neither overflow
+    nor underflow.
 
     Notes
     -----
@@ -119,12 +128,20 @@ class Body:
                 raise InvalidInputError(name, raw, "must be a real number") from None
             if not math.isfinite(value):
                 raise InvalidInputError(name, raw, "must be finite")
+            unit = "kg·m²" if name.startswith("J") else "kg" if name[0] in "Mm" else "m"
             if name.startswith("J"):
                 if value < 0.0:
                     raise InvalidInputError(name, raw, "must be >= 0 (kg·m²)")
             elif value <= 0.0:
-                unit = "kg" if name[0] in "Mm" else "m"
                 raise InvalidInputError(name, raw, f"must be > 0 ({unit})")
+            # Appendix I multiplies up to three masses and two squared lengths:
+            # keep those products far from overflow and underflow.
+            # Inertias only add to sums: a tiny one is harmless, so they have
+            # no lower bound.
+            low = 0.0 if name.startswith("J") else VALUE_RANGE[0]
+            if not low <= value <= VALUE_RANGE[1]:
+                raise InvalidInputError(name, raw, f"must lie in [{low:g}, "
+                                        f"{VALUE_RANGE[1]:g}] {unit}")
             object.__setattr__(self, name, value)
         if self.J == self.J1 == self.J2 == 0.0 and self.l1 == self.r == self.l2:
             # All three CGs coincide at ψ = (π, π): the inertia about the

@@ -1,6 +1,8 @@
 """The ``somersault`` command line: a thin layer over the public API.
 
-Every error a user can cause ends as one line on stderr and exit status 2.
+Every error a user can cause ends as one line on stderr and exit status 2;
+``plan`` exits with status 1, also with one line, if the independent
+simulation misses the target by more than :data:`LANDING_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -21,6 +23,9 @@ from .simulation import simulate
 __all__ = ["main"]
 
 EXIT_USAGE = 2
+EXIT_MISSED = 1
+#: Largest simulated final error (rad) that ``somersault plan`` accepts as a landing.
+LANDING_TOLERANCE = 1e-6
 
 
 class _Parser(argparse.ArgumentParser):
@@ -78,7 +83,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
     if args.json:
         print(json.dumps(summary))
-        return 0
+        return _landing_status(simulation)
     if the_plan.method == "bang-bang":
         rows = _two_switch_rows(the_plan)
     elif the_plan.method == "time-optimal":
@@ -91,7 +96,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
     _print_table(rows)
-    return 0
+    return _landing_status(simulation)
+
+
+def _landing_status(simulation) -> int:
+    """0 if the independent simulation lands on the target, else 1 with one line on stderr."""
+    if simulation.max_final_error <= LANDING_TOLERANCE:
+        return 0
+    print(f"somersault: error: the simulated final error {simulation.max_final_error:.3g} rad "
+          f"exceeds {LANDING_TOLERANCE:g} rad: the plan does not land on the target",
+          file=sys.stderr)
+    return EXIT_MISSED
 
 
 def _two_switch_rows(the_plan) -> list[tuple[str, str]]:

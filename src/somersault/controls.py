@@ -84,15 +84,18 @@ def evaluate_arcs(arcs: Sequence[Arc], t: ArrayLike) -> NDArray:
     ----------
     arcs : sequence of Arc
         Contiguous arcs covering ``[arcs[0].t_start, arcs[-1].t_end]``.
-    t : float or array_like, shape (N,)
+    t : float or array_like, any shape S
         Times (s) inside that interval.
 
     Returns
     -------
-    ndarray, shape (2,) for scalar ``t``, else (N, 2)
+    ndarray, shape S + (2,): (2,) for scalar ``t``, (N, 2) for N times
         Joint rates (rad/s).
     """
-    t_array = np.asarray(t, dtype=float)
+    try:
+        t_array = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError("t", t, "must be a time or an array of times (s)") from None
     start, end = arcs[0].t_start, arcs[-1].t_end
     if t_array.size and (np.any(~np.isfinite(t_array)) or np.min(t_array) < start
                          or np.max(t_array) > end):

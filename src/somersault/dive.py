@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import finite_scalar, finite_vector, positive_scalar
+from ._validation import ANGLE_LIMIT, angle_vector, finite_scalar, momentum_value, positive_scalar, rate_bound
 from .body import Body
 from .errors import (
     InvalidInputError,
@@ -57,6 +57,16 @@ class DiveError(UnreachableTargetError):
     """A dive's flight time is outside what a method can meet; the message says what would help."""
 
 
+#: Accepted magnitudes of the flight's numbers (low, high, unit): far beyond
+#: any dive, and short of the flight times that no plan could last.
+FLIGHT_RANGES = {
+    "takeoff_velocity": (0.0, 1e3, "m/s"),
+    "drop": (0.0, 1e5, "m"),
+    "gravity": (1e-3, 1e3, "m/s²"),
+    "horizontal_velocity": (0.0, 1e3, "m/s"),
+}
+
+
 @dataclass(frozen=True)
 class Flight:
     """Ballistic flight of the system CG from takeoff to entry.
@@ -71,6 +81,8 @@ class Flight:
         g (m/s²), finite and > 0; default 9.81.
     horizontal_velocity : float
         Horizontal velocity of the CG (m/s), finite, either sign; default 0.
+
+    Each magnitude must also lie in its :data:`FLIGHT_RANGES` entry.
     """
 
     takeoff_velocity: float
@@ -97,6 +109,12 @@ class Flight:
                                     "takeoff velocity)")
         for name, value in (("takeoff_velocity", v0), ("drop", drop), ("gravity", g),
                             ("horizontal_velocity", vx)):
+            low, high, unit = FLIGHT_RANGES[name]
+            if not low <= abs(value) <= high:
+                raise InvalidInputError(name, getattr(self, name),
+                                        f"must lie in [{low:g}, {high:g}] {unit}"
+                                        + (" in magnitude" if name == "horizontal_velocity"
+                                           else ""))
             object.__setattr__(self, name, value)
 
     @property
@@ -153,14 +171,18 @@ class Dive:
             raise InvalidInputError("body", self.body, "must be a somersault.Body")
         if not isinstance(self.flight, Flight):
             raise InvalidInputError("flight", self.flight, "must be a somersault.dive.Flight")
-        object.__setattr__(self, "momentum", finite_scalar("momentum", self.momentum))
-        object.__setattr__(self, "u_max", positive_scalar("u_max", self.u_max))
+        object.__setattr__(self, "momentum", momentum_value("momentum", self.momentum))
+        object.__setattr__(self, "u_max", rate_bound("u_max", self.u_max))
         object.__setattr__(self, "takeoff_posture",
-                           finite_vector("takeoff_posture", self.takeoff_posture, 3))
-        object.__setattr__(self, "entry_joints", finite_vector("entry_joints", self.entry_joints, 2))
+                           angle_vector("takeoff_posture", self.takeoff_posture, 3))
+        object.__setattr__(self, "entry_joints", angle_vector("entry_joints", self.entry_joints, 2))
         count = finite_scalar("somersaults", self.somersaults)
         if count < 0:
             raise InvalidInputError("somersaults", self.somersaults, "must be >= 0")
+        theta = abs(self.takeoff_posture[2]) + 2.0 * math.pi * count
+        if theta > ANGLE_LIMIT:
+            raise InvalidInputError("somersaults", self.somersaults,
+                                    f"puts the entry angle beyond ±{ANGLE_LIMIT:g} rad")
         object.__setattr__(self, "somersaults", count)
 
     @property

@@ -8,6 +8,7 @@ feedback law ``u(t, x)``) and the model, and reports where the body ends up.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -15,7 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
-from ._validation import finite_scalar, finite_vector, positive_scalar
+from ._validation import (angle_vector, finite_scalar, finite_vector, momentum_value,
+                          positive_scalar)
 from .body import Body
 from .dynamics import rhs
 from .errors import InvalidInputError, SomersaultError
@@ -116,17 +118,17 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     """
     if not isinstance(body, Body):
         raise InvalidInputError("body", body, "must be a somersault.Body")
-    x0 = np.array(finite_vector("x0", x0, 3))
-    momentum = finite_scalar("momentum", momentum)
+    x0 = np.array(angle_vector("x0", x0, 3))
+    momentum = momentum_value("momentum", momentum)
     rtol = positive_scalar("rtol", rtol)
     atol = positive_scalar("atol", atol)
     segments = _segments(control, t_span, breakpoints)
     if target is None:
         target = getattr(control, "target", None)
-    target_array = None if target is None else np.array(finite_vector("target", target, 3))
+    target_array = None if target is None else np.array(angle_vector("target", target, 3))
     t_eval_array = None
     if t_eval is not None:
-        t_eval_array = np.sort(np.asarray(t_eval, dtype=float).ravel())
+        t_eval_array = _check_t_eval(t_eval, segments[0][0], segments[-1][1])
 
     times, states, inputs = [], [], []
     nfev = 0
@@ -198,9 +200,23 @@ def _segments(control, t_span, breakpoints):
     if t_span is None:
         raise InvalidInputError("t_span", t_span, "is required when control is a function")
     t0, t1 = _check_span(t_span)
-    cuts = sorted({t0, t1, *(finite_scalar("breakpoints", b) for b in breakpoints
-                             if t0 < float(b) < t1)})
+    if isinstance(breakpoints, (str, bytes)) or not isinstance(breakpoints, Iterable):
+        raise InvalidInputError("breakpoints", breakpoints, "must be a sequence of times (s)")
+    times = [finite_scalar(f"breakpoints[{i}]", b) for i, b in enumerate(breakpoints)]
+    cuts = sorted({t0, t1, *(b for b in times if t0 < b < t1)})
     return [(a, b, control) for a, b in zip(cuts[:-1], cuts[1:])] or [(t0, t1, control)]
+
+
+def _check_t_eval(t_eval, start: float, end: float) -> NDArray:
+    """``t_eval`` sorted and flat, after checking its times are finite and in [start, end]."""
+    try:
+        times = np.sort(np.asarray(t_eval, dtype=float).ravel())
+    except (TypeError, ValueError):
+        raise InvalidInputError("t_eval", t_eval, "must be an array of times (s)") from None
+    if times.size and (not np.all(np.isfinite(times)) or times[0] < start or times[-1] > end):
+        raise InvalidInputError("t_eval", t_eval,
+                                f"must hold finite times inside t_span [{start}, {end}] s")
+    return times
 
 
 def _check_span(t_span) -> tuple[float, float]:

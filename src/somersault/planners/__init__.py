@@ -7,14 +7,16 @@ and dispatches.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..body import Body
-from .._validation import finite_scalar, finite_vector, positive_scalar
+from .._validation import angle_vector, momentum_value, positive_scalar, rate_bound
 from ..errors import InvalidInputError
-from ._registry import METHODS, get_method, register
+from ._registry import METHODS, check_options, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang")
 from . import min_effort  # noqa: F401  (registers "min-effort"; imports CasADi lazily)
 from . import time_optimal  # noqa: F401  (registers "time-optimal"; imports CasADi lazily)
-from .bang_bang import Plan
+from .bang_bang import LONGEST_PLAN, Plan
 
 __all__ = ["plan", "Plan", "METHODS", "register"]
 
@@ -60,8 +62,9 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
     Raises
     ------
     InvalidInputError
-        A vector of the wrong length or with a non-finite entry, ``u_max <= 0``,
-        a non-finite momentum, an unknown method.
+        A vector of the wrong length or with a non-finite entry (or an angle
+        beyond ±1e6 rad), ``u_max <= 0``, a non-finite momentum, an unknown
+        method or an option the method does not take.
     UnreachableTargetError
         The method cannot reach the target (its message says why and what
         would help); :class:`~somersault.errors.NoDriftError` if the method
@@ -78,15 +81,21 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
     if not isinstance(body, Body):
         raise InvalidInputError("body", body, "must be a somersault.Body")
     function = get_method(method)
-    x0 = finite_vector("x0", x0, 3)
-    target = finite_vector("target", target, 3)
-    u_max = positive_scalar("u_max", u_max)
-    momentum = finite_scalar("momentum", momentum)
+    x0 = angle_vector("x0", x0, 3)
+    target = angle_vector("target", target, 3)
+    u_max = rate_bound("u_max", u_max)
+    momentum = momentum_value("momentum", momentum)
     if final_time is not None:
         if method == "time-optimal":
             raise InvalidInputError("final_time", final_time,
                                     "is not an option of the time-optimal method (its T is the "
                                     "minimum time); use 'bang-bang' or 'min-effort'")
-        options["final_time"] = positive_scalar("final_time", final_time)
+        final_time = positive_scalar("final_time", final_time)
+        if final_time > LONGEST_PLAN:
+            raise InvalidInputError("final_time", final_time, f"must be <= {LONGEST_PLAN:g} s")
+        options["final_time"] = final_time
+    if not isinstance(modulo_2pi, (bool, np.bool_)):
+        raise InvalidInputError("modulo_2pi", modulo_2pi, "must be True or False")
+    check_options(method, function, options)
     return function(body, x0, target, u_max=u_max, momentum=momentum,
                     modulo_2pi=bool(modulo_2pi), **options)

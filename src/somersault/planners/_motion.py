@@ -74,7 +74,10 @@ class Motion:
 
     def _times(self, t: ArrayLike) -> tuple[NDArray, NDArray]:
         """``t`` as an array, and at least 1-d, after checking it lies in [0, T]."""
-        t = np.asarray(t, dtype=float)
+        try:
+            t = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError("t", t, "must be a time or an array of times (s)") from None
         if t.size and (np.any(~np.isfinite(t)) or t.min() < 0.0 or t.max() > self.T):
             raise InvalidInputError("t", t, f"must lie in the plan's interval [0, {self.T}] s")
         return t, np.atleast_1d(t)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Callable
 
 from ..errors import InvalidInputError
 
-__all__ = ["METHODS", "register", "get_method"]
+__all__ = ["METHODS", "register", "get_method", "check_options"]
 
 METHODS: dict[str, Callable] = {}
 """Method name → planning function ``f(body, x0, target, *, u_max, momentum, modulo_2pi, **options)``."""
@@ -26,5 +27,17 @@ def get_method(name: str) -> Callable:
     """The planning function registered as ``name``, or a clear error listing the others."""
     try:
         return METHODS[name]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable name, a list say
         raise InvalidInputError("method", name, f"must be one of {sorted(METHODS)}") from None
+
+
+def check_options(name: str, function: Callable, options: dict) -> None:
+    """Raise if ``options`` holds a keyword that the method ``name`` does not take."""
+    parameters = inspect.signature(function).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
+        return
+    known = {key for key, p in parameters.items() if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    for key in options:
+        if key not in known:
+            raise InvalidInputError(key, options[key], f"is not an option of the {name!r} "
+                                    f"method; it takes {sorted(known)}")

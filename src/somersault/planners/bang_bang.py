@@ -363,7 +363,7 @@ def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
         refined.append((inside, two_switch_time(body, x0, target, speed=inside,
                                                 momentum=momentum)))
     for i in range(1, len(samples) - 1):
-        (a, Ta), (v, Tv), (b, Tb) = samples[i - 1], samples[i], samples[i + 1]
+        (a, Ta), (_, Tv), (b, Tb) = samples[i - 1], samples[i], samples[i + 1]
         if not (math.isfinite(Ta) and math.isfinite(Tv) and math.isfinite(Tb)):
             continue
         for sign in (1.0, -1.0):  # a minimum of T, then a maximum

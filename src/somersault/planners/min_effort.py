@@ -43,6 +43,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._validation import integer_option
 from ..body import Body
 from ..controls import Arc, arcs_summary, joint_kind
 from ..errors import InvalidInputError, OptimizationError, UnreachableTargetError
@@ -225,7 +226,9 @@ def plan_min_effort(body: Body, x0: tuple[float, float, float],
                                 "is not supported by the min-effort method: give the absolute "
                                 "target angle")
     start = time.perf_counter()
-    solver, lower, upper = _solver(body, float(momentum), float(u_max), int(intervals), False)
+    intervals = integer_option("intervals", intervals, 2, 5000)
+    seed = integer_option("seed", seed, 0)
+    solver, lower, upper = _solver(body, float(momentum), float(u_max), intervals, False)
     parameters = np.concatenate([x0, target, [final_time]])
     runs, best = [], None
     for name, U, X in _guesses(body, x0, target, u_max, momentum, intervals, final_time, seed):

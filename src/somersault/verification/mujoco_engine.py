@@ -100,6 +100,15 @@ steps are kept short (measured: momentum drift 3e-6 with full-length impulse
 steps at h = 1 ms, 4e-10 with this fraction)."""
 
 
+#: Accepted range of each numeric setting of :class:`MujocoSettings`.
+SETTING_RANGES = {
+    "timestep": (1e-5, 1e-2),        # s: below, minutes of stepping; above, coarser than any arc
+    "stiffness": (1.0, 1e5),         # rad/s
+    "damping_ratio": (1e-2, 1e2),
+    "model_tolerance": (1e-12, 1.0),  # rad
+}
+
+
 @dataclass(frozen=True)
 class MujocoSettings:
     """Settings of a MuJoCo run.
@@ -120,6 +129,10 @@ class MujocoSettings:
         Velocity of the system CG at t = 0, (horizontal, vertical) in m/s.
     model_tolerance : float
         Largest accepted |θ_MuJoCo − θ_eq.(2)| along MuJoCo's joint motion (rad).
+
+    Each numeric setting must lie in its :data:`SETTING_RANGES` entry. A servo
+    too stiff for the step (ω·h beyond about 2) makes MuJoCo's RK4 unstable;
+    the run then fails with MuJoCo's warning.
     """
 
     timestep: float = 1e-3
@@ -144,8 +157,12 @@ class MujocoSettings:
         object.__setattr__(self, "gravity", float(g))
         for name in ("timestep", "stiffness", "damping_ratio", "model_tolerance"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and value > 0):
                 raise InvalidInputError(name, value, "must be a finite number > 0")
+            low, high = SETTING_RANGES[name]
+            if not low <= value <= high:
+                raise InvalidInputError(name, value, f"must lie in [{low:g}, {high:g}]")
         velocity = self.takeoff_velocity
         if len(velocity) != 2 or not all(math.isfinite(v) for v in velocity):
             raise InvalidInputError("takeoff_velocity", velocity, "must be two finite numbers (m/s)")

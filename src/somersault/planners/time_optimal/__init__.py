@@ -52,6 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..._validation import integer_option
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
 from ...errors import OptimizationError, SomersaultError
@@ -179,17 +180,17 @@ class TimeOptimalPlan(Motion):
         return _evaluate_trajectory(self, t)
 
     def u(self, t: ArrayLike) -> NDArray:
-        """Joint rates at time(s) ``t`` (rad/s): shape (2,) or (N, 2), right-continuous."""
-        t_array = np.asarray(t, dtype=float)
-        rates = np.atleast_2d(evaluate_arcs(self.arcs, t_array)).astype(float).copy()
-        times = np.atleast_1d(t_array)
+        """Joint rates at time(s) ``t`` (rad/s): shape ``t.shape + (2,)``, right-continuous."""
+        t_array, _ = self._times(t)
+        times = t_array.ravel()
+        rates = evaluate_arcs(self.arcs, times).astype(float).reshape(times.shape + (2,))
         for arc in self.arcs:
             if arc.law is None:
                 continue
             inside = (times >= arc.t_start) & ((times < arc.t_end) | (arc is self.arcs[-1]))
             for i in np.flatnonzero(inside):
                 rates[i] = arc.law(times[i], self.x(times[i]))
-        return rates[0] if t_array.ndim == 0 else rates
+        return rates.reshape(t_array.shape + (2,))
 
 
 def _evaluate_trajectory(plan: TimeOptimalPlan, t: ArrayLike) -> NDArray:
@@ -277,6 +278,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     """
 
     start = time.perf_counter()
+    intervals = integer_option("intervals", intervals, 4, 2000)
+    fine_intervals = integer_option("fine_intervals", fine_intervals, 4, 5000)
+    seed = integer_option("seed", seed, 0)
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
     model = symbolic_model(body, float(momentum))
