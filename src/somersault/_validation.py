@@ -79,17 +79,19 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
     give its keys), and so are arrays of more than one dimension and bools
     among the components.
     """
-    if (isinstance(value, (str, bytes, Set, Mapping)) or not isinstance(value, Iterable)
+    if type(value) in (tuple, list):  # the common case, without the ABC checks below
+        items = value
+    elif (isinstance(value, (str, bytes, Set, Mapping)) or not isinstance(value, Iterable)
             or getattr(value, "ndim", 1) != 1):
         raise InvalidInputError(field, value, f"must be a sequence of {length} numbers")
-    items = value if isinstance(value, (tuple, list)) else list(value)
-    if len(items) == length:
+    else:
+        items = list(value)
+    if len(items) == length and bool not in map(type, items):
         try:
             numbers = tuple(map(float, items))
         except (TypeError, ValueError):
             numbers = None
-        if (numbers is not None and all(map(math.isfinite, numbers))
-                and not any(isinstance(item, bool) for item in items)):
+        if numbers is not None and all(map(math.isfinite, numbers)):
             return numbers
     # Something is wrong: find the first culprit for the message.
     if len(items) != length:
@@ -123,10 +125,10 @@ def integer_option(field: str, value: object, minimum: int, maximum: int | None 
 def angle_vector(field: str, value: object, length: int) -> tuple[float, ...]:
     """:func:`finite_vector` for angles (rad): also ``|angle| <= ANGLE_LIMIT``."""
     numbers = finite_vector(field, value, length)
-    for index, number in enumerate(numbers):
-        if abs(number) > ANGLE_LIMIT:
-            raise InvalidInputError(f"{field}[{index}]", number,
-                                    f"must be within ±{ANGLE_LIMIT:g} rad")
+    if max(map(abs, numbers)) > ANGLE_LIMIT:
+        index = next(i for i, number in enumerate(numbers) if abs(number) > ANGLE_LIMIT)
+        raise InvalidInputError(f"{field}[{index}]", numbers[index],
+                                f"must be within ±{ANGLE_LIMIT:g} rad")
     return numbers
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+from functools import lru_cache
 from typing import Callable
 
 from ..errors import InvalidInputError
@@ -33,11 +34,22 @@ def get_method(name: str) -> Callable:
 
 def check_options(name: str, function: Callable, options: dict) -> None:
     """Raise if ``options`` holds a keyword that the method ``name`` does not take."""
-    parameters = inspect.signature(function).parameters
-    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
+    if not options:  # the common case, on the planner's hot path
         return
-    known = {key for key, p in parameters.items() if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    known = _keywords(function)
+    if known is None:
+        return
     for key in options:
         if key not in known:
             raise InvalidInputError(key, options[key], f"is not an option of the {name!r} "
                                     f"method; it takes {sorted(known)}")
+
+
+@lru_cache(maxsize=None)
+def _keywords(function: Callable) -> frozenset[str] | None:
+    """The keyword-only parameters of ``function``; None if it takes ``**kwargs``."""
+    parameters = inspect.signature(function).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
+        return None
+    return frozenset(key for key, p in parameters.items()
+                     if p.kind is inspect.Parameter.KEYWORD_ONLY)
