@@ -194,7 +194,9 @@ def test_zero_momentum_is_refused_with_the_reason(nam2003):
     (dict(method="min-effort", final_time=2.0, intervals=10.5), "intervals"),
     (dict(method="time-optimal", seed=-1), "seed"), (dict(momentum=1e308), "momentum"),
     (dict(u_max=1e-308), "u_max"), (dict(u_max=1e300), "u_max"),
-    (dict(final_time=1e300), "final_time"),
+    (dict(final_time=1e300), "final_time"), (dict(u_max=np.bool_(True)), "u_max"),
+    (dict(x0=np.array([True, False, True])), "x0"), (dict(x0=np.array([1j, 0.0, 0.0])), "x0"),
+    (dict(x0=(np.complex128(1j), 0.0, 0.0)), "x0[0]"),
 ])
 def test_bad_arguments_name_the_field(nam2003, kwargs, field):
     arguments = dict(x0=X0, target=TARGET, u_max=4.0, momentum=70.0)
@@ -211,6 +213,27 @@ def test_the_angle_limit_is_inclusive_and_a_generator_is_a_vector(nam2003):
         plan(nam2003, X0, (0.0, 0.0, 1e6), u_max=4.0, momentum=70.0)
     result = plan(nam2003, (v for v in X0), iter(TARGET), u_max=4.0, momentum=70.0)
     assert round(result.T, 4) == 1.9256
+
+
+def test_numpy_vectors_and_scalars_are_numbers(nam2003):
+    result = plan(nam2003, np.asarray(X0), np.asarray(TARGET),
+                  u_max=np.float64(4.0), momentum=np.int64(70))
+    assert round(result.T, 4) == 1.9256
+
+
+def test_a_registered_method_takes_its_own_keyword_options(nam2003):
+    def echo(body, x0, target, u_max, momentum, modulo_2pi=False, tolerance=1e-3):
+        return tolerance
+
+    somersault.planners.register("echo")(echo)
+    try:
+        assert plan(nam2003, X0, TARGET, u_max=4.0, momentum=70.0, method="echo",
+                    tolerance=1e-6) == 1e-6
+        with pytest.raises(InvalidInputError, match=r"it takes \['tolerance'\]") as info:
+            plan(nam2003, X0, TARGET, u_max=4.0, momentum=70.0, method="echo", speed=1.0)
+        assert info.value.field == "speed"
+    finally:
+        del somersault.planners.METHODS["echo"]
 
 
 def test_body_must_be_a_body():

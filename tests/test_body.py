@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from somersault import Body, BodyFileError, InvalidInputError
-from somersault.body import VALUE_RANGE
+from somersault.body import MIN_INERTIA_RATIO, VALUE_RANGE
 
 VALID = dict(M=40.0, m1=10.0, m2=15.0, l1=0.6, l2=0.9, r=0.15, J=1.054, J1=0.0, J2=0.0)
 
@@ -53,17 +53,34 @@ def test_values_far_outside_any_body_are_refused_before_they_overflow(name, valu
     assert info.value.field == name
 
 
-def test_a_tiny_inertia_is_harmless_and_accepted():
+def test_a_tiny_inertia_is_accepted_where_the_cgs_stay_apart():
     body = Body(**{**VALID, "J1": 1e-300})
-    assert body.J1 == 1e-300 and np.all(np.isfinite(body.coefficients.matrix))
+    smallest, largest = body.inertia_range
+    assert body.J1 == 1e-300 and 0.0 < smallest < largest < math.inf
+
+
+@pytest.mark.parametrize("J", [1e-7, 1e-12, 1e-300])
+def test_a_body_whose_inertia_nearly_vanishes_is_refused(J):
+    # l1 = l2 = r: the three CGs meet at ψ = (π, π), where only J is left.
+    with pytest.raises(InvalidInputError, match="J is too small for this body") as info:
+        Body(**{**VALID, "l1": 0.3, "l2": 0.3, "r": 0.3, "J": J})
+    assert info.value.field == "J"
+    smallest, largest = Body(**{**VALID, "l1": 0.3, "l2": 0.3, "r": 0.3, "J": 1e-6}).inertia_range
+    assert smallest / largest >= MIN_INERTIA_RATIO
 
 
 def test_the_edges_of_the_value_range_are_accepted_and_finite():
     low, high = VALUE_RANGE
-    for name in ("M", "l1", "J"):
-        for value in (0.0 if name == "J" else low, high):
-            body = Body(**{**VALID, name: value})
-            assert np.all(np.isfinite(body.coefficients.matrix))
+    for scale, inertia in ((low, 0.0), (high, high)):
+        # Lengths in the ratio 2 : 3 : 1 keep the three CGs apart.
+        lengths = (2 * scale, 3 * scale, scale) if scale == low else (scale / 2, scale, scale / 3)
+        body = Body(M=scale, m1=scale, m2=scale, l1=lengths[0], l2=lengths[1], r=lengths[2],
+                    J=inertia, J1=inertia, J2=inertia)
+        k = body.coefficients
+        values = np.array([k.k1, k.k2, k.k3, k.k4, k.k5, k.k6, k.k7, k.k8, k.m0])
+        assert np.all(np.isfinite(values)) and np.all(values > 0.0)
+        smallest, largest = body.inertia_range
+        assert 0.0 < smallest <= largest < math.inf
 
 
 @pytest.mark.parametrize("value", ["heavy", None, True, [1.0]])

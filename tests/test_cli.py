@@ -163,7 +163,7 @@ def test_a_plan_that_misses_in_simulation_exits_1_with_one_line(capsys, tmp_path
     # Three coinciding CGs but for a tiny body inertia: near ψ = (π, π) the
     # inertia almost vanishes, and the closed forms and the simulation part.
     nearly_singular = body_file(tmp_path, "M = 40.0\nm1 = 10.0\nm2 = 15.0\nl1 = 0.3\n"
-                                          "l2 = 0.3\nr = 0.3\nJ = 1e-9\nJ1 = 0.0\nJ2 = 0.0\n")
+                                          "l2 = 0.3\nr = 0.3\nJ = 1e-6\nJ1 = 0.0\nJ2 = 0.0\n")
     args = replace_option(replace_option(PAPER, "--body", nearly_singular),
                           "--target", "3.1415", "3.1415", "7.853981633974483")
     status, out, err = run(capsys, "plan", *args, "--modulo-2pi", "--json")
@@ -176,8 +176,8 @@ def test_a_plan_that_misses_in_simulation_exits_1_with_one_line(capsys, tmp_path
     assert status == 0 and err == ""
 
 
-def test_absurd_numbers_give_one_line_and_no_warning(tmp_path):
-    # Numbers that overflow inside NumPy would print RuntimeWarnings of their own.
+def test_absurd_numbers_are_refused_in_one_line(tmp_path):
+    # Numbers that would overflow inside NumPy are refused by their range first.
     for args in (replace_option(PAPER, "--momentum", "1e308"),
                  replace_option(PAPER, "--u-max", "1e-308"),
                  replace_option(PAPER, "--target", "0", "0", "1e300")):
@@ -185,3 +185,4 @@ def test_absurd_numbers_give_one_line_and_no_warning(tmp_path):
                               capture_output=True, text=True, check=False)
         assert done.returncode == 2, (args, done.stderr)
         assert done.stderr.count("\n") == 1 and done.stderr.startswith("somersault: error: ")
+        assert "must" in done.stderr and "Warning" not in done.stderr

@@ -182,7 +182,7 @@ def test_mujoco_with_gravity_follows_the_parabola_and_lands(slow_dive):
     (dict(takeoff_velocity=0.0, drop=0.0), "drop"), (dict(drop=1e300), "drop"),
     (dict(takeoff_velocity=1e300), "takeoff_velocity"), (dict(gravity=1e-300), "gravity"),
     (dict(gravity=1e300), "gravity"), (dict(horizontal_velocity=-1e300), "horizontal_velocity"),
-    (dict(drop=True), "drop"),
+    (dict(drop=True), "drop"), (dict(takeoff_velocity=1e3, drop=1e5, gravity=1e-3), "drop"),
 ])
 def test_bad_flights_name_the_field(kwargs, field):
     arguments = dict(takeoff_velocity=4.0, drop=10.0)
@@ -302,3 +302,26 @@ def test_zero_momentum_dives_get_an_error_not_a_crash(nam2003):
         feasible_range(dive, "bang-bang")
     with pytest.raises(DiveError):
         plan_dive(dive)
+
+
+def test_the_entry_angle_limit_is_on_the_real_entry_angle(nam2003):
+    # Takeoff at -999 999 rad and one somersault along P0 > 0 enters at -999 992.7 rad.
+    dive = Dive(body=nam2003, momentum=70.0, u_max=4.0, flight=FAST,
+                takeoff_posture=(0.0, 0.0, -999999.0), somersaults=1.0)
+    assert abs(dive.target[2]) < 1e6
+    with pytest.raises(InvalidInputError, match="entry angle") as info:
+        Dive(body=nam2003, momentum=-70.0, u_max=4.0, flight=FAST,
+             takeoff_posture=(0.0, 0.0, -999999.0), somersaults=1.0)
+    assert info.value.field == "somersaults"
+
+
+def test_dive_options_are_checked(nam2003, slow_dive):
+    with pytest.raises(InvalidInputError) as info:
+        plan_dive(slow_dive, final_time=3.0)
+    assert info.value.field == "final_time" and "the flight sets it" in str(info.value)
+    for kwargs, field in ((dict(intervals=0), "intervals"), (dict(intervals=True), "intervals"),
+                          (dict(intervals="a"), "intervals"),
+                          (dict(largest_factor=0.5), "largest_factor")):
+        with pytest.raises(InvalidInputError) as info:
+            least_momentum(slow_dive, **kwargs)
+        assert info.value.field == field

@@ -61,7 +61,8 @@ def test_span_inside_a_plan(paper_plan, nam2003):
     (dict(target=(0.0, 0.0)), "target"), (dict(t_eval=[0.5, math.nan]), "t_eval"),
     (dict(t_eval=[0.5, 1.5]), "t_eval"), (dict(t_eval=["a"]), "t_eval"),
     (dict(breakpoints=[0.5, math.inf]), "breakpoints[1]"), (dict(breakpoints=0.5), "breakpoints"),
-    (dict(momentum=False), "momentum"),
+    (dict(momentum=False), "momentum"), (dict(breakpoints=np.array(0.5)), "breakpoints"),
+    (dict(breakpoints={0.5}), "breakpoints"),
 ])
 def test_bad_arguments_name_the_field(nam2003, kwargs, field):
     arguments = dict(x0=(0.0, 0.0, 0.0), control=lambda t, x: (1.0, 1.0), t_span=(0.0, 1.0),

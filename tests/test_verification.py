@@ -174,15 +174,25 @@ def test_a_disagreement_beyond_the_lag_fails_loudly_with_both_numbers(paper_plan
 @pytest.mark.parametrize("kwargs, field", [
     (dict(timestep=0.0), "timestep"), (dict(stiffness=-1.0), "stiffness"),
     (dict(timestep=math.nan), "timestep"), (dict(takeoff_velocity=(0.0, math.inf)),
-                                            "takeoff_velocity"),
+                                            "takeoff_velocity[1]"),
     (dict(engine="bullet"), "engine"), (dict(timestep=1e-300), "timestep"),
     (dict(timestep=0.5), "timestep"), (dict(stiffness=1e300), "stiffness"),
     (dict(damping_ratio=1e3), "damping_ratio"), (dict(stiffness=True), "stiffness"),
+    (dict(gravity=1e300), "gravity"), (dict(gravity=-1.0), "gravity"),
+    (dict(takeoff_velocity=(1e300, 0.0)), "takeoff_velocity"),
+    (dict(takeoff_velocity=(True, False)), "takeoff_velocity[0]"),
 ])
 def test_bad_settings_name_the_field(paper_plan, nam2003, kwargs, field):
     with pytest.raises(InvalidInputError) as info:
         verify(nam2003, paper_plan, **kwargs)
     assert info.value.field == field
+
+
+def test_numpy_scalars_are_settings_too():
+    settings = MujocoSettings(timestep=np.float32(1e-3), stiffness=np.int64(400),
+                              gravity=np.float64(9.81), takeoff_velocity=np.array([1.0, 2.0]))
+    assert settings.stiffness == 400.0 and settings.gravity == 9.81
+    assert settings.takeoff_velocity == (1.0, 2.0)
 
 
 def test_settings_presets():

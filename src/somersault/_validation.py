@@ -24,14 +24,19 @@ __all__ = ["ANGLE_LIMIT", "finite_scalar", "positive_scalar", "finite_vector", "
 ANGLE_LIMIT = 1e6
 
 
+#: Types a number must not have: flags, and complex numbers (float() would
+#: drop their imaginary part, with only a warning for NumPy's).
+NOT_REAL_TYPES = frozenset({bool, np.bool_, complex, np.complex64, np.complex128, np.clongdouble})
+
+
 def finite_scalar(field: str, value: object) -> float:
     """Return ``value`` as a float, or raise if it is not a finite real number.
 
-    ``True`` and ``False`` are refused: a flag passed where a number belongs is
-    a mistake, not the number 1 or 0.
+    ``True`` and ``False`` (also NumPy's) are refused: a flag passed where a
+    number belongs is a mistake, not the number 1 or 0; so are complex numbers.
     """
-    if isinstance(value, bool):
-        raise InvalidInputError(field, value, "must be a real number, not a bool")
+    if type(value) in NOT_REAL_TYPES:
+        raise InvalidInputError(field, value, "must be a real number")
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -86,7 +91,10 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
         raise InvalidInputError(field, value, f"must be a sequence of {length} numbers")
     else:
         items = list(value)
-    if len(items) == length and bool not in map(type, items):
+    if isinstance(value, np.ndarray) and value.dtype.kind not in "iuf":
+        raise InvalidInputError(field, value, f"must be a sequence of {length} real numbers "
+                                f"(not an array of dtype {value.dtype})")
+    if len(items) == length and NOT_REAL_TYPES.isdisjoint(map(type, items)):
         try:
             numbers = tuple(map(float, items))
         except (TypeError, ValueError):
@@ -99,8 +107,8 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
             field, value, f"must have {length} components, not {len(items)}"
         )
     for index, item in enumerate(items):
-        if isinstance(item, bool):
-            raise InvalidInputError(f"{field}[{index}]", item, "must be a real number, not a bool")
+        if type(item) in NOT_REAL_TYPES:
+            raise InvalidInputError(f"{field}[{index}]", item, "must be a real number")
         try:
             number = float(item)
         except (TypeError, ValueError):
@@ -114,7 +122,7 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
 
 def integer_option(field: str, value: object, minimum: int, maximum: int | None = None) -> int:
     """Return ``value`` as an int in ``[minimum, maximum]``, or raise (bools refused)."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise InvalidInputError(field, value, "must be an integer")
     if value < minimum or (maximum is not None and value > maximum):
         bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"

@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ._validation import NOT_REAL_TYPES
 from .errors import BodyFileError, InvalidInputError
 
-__all__ = ["Body", "MassCoefficients", "PRESETS", "VALUE_RANGE"]
+__all__ = ["Body", "MassCoefficients", "PRESETS", "VALUE_RANGE", "MIN_INERTIA_RATIO"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,10 @@ class MassCoefficients:
         return matrix
 
 
+#: Smallest accepted ratio of the least to the largest inertia about the
+#: system CG over all postures (the three CGs must not nearly coincide).
+MIN_INERTIA_RATIO = 1e-7
+
 #: Accepted magnitudes of the fields of :class:`Body` (SI units); inertias may
 #: be anything from 0 to the upper bound.
 VALUE_RANGE = (1e-12, 1e12)
@@ -79,7 +84,8 @@ class Body:
 
     Masses and lengths must lie in :data:`VALUE_RANGE` = [1e-12, 1e12] and
     inertias in [0, 1e12], so that the products of Appendix I neither overflow
-    nor underflow.
+    nor underflow; and the inertia about the system CG must stay above
+    :data:`MIN_INERTIA_RATIO` = 1e-7 of its largest value in every posture.
 
     Notes
     -----
@@ -121,7 +127,7 @@ class Body:
         for name in ("M", "m1", "m2", "l1", "l2", "r", "J", "J1", "J2"):
             raw = getattr(self, name)
             try:
-                if isinstance(raw, bool):
+                if type(raw) in NOT_REAL_TYPES:
                     raise TypeError
                 value = float(raw)
             except (TypeError, ValueError):
@@ -136,8 +142,8 @@ class Body:
                 raise InvalidInputError(name, raw, f"must be > 0 ({unit})")
             # Appendix I multiplies up to three masses and two squared lengths:
             # keep those products far from overflow and underflow.
-            # Inertias only add to sums: a tiny one is harmless, so they have
-            # no lower bound.
+            # Inertias only add to sums, so they have no lower bound of their
+            # own; a body whose total inertia nearly vanishes is refused below.
             low = 0.0 if name.startswith("J") else VALUE_RANGE[0]
             if not low <= value <= VALUE_RANGE[1]:
                 raise InvalidInputError(name, raw, f"must lie in [{low:g}, "
@@ -151,6 +157,21 @@ class Body:
                 "must be > 0 when l1 == l2 == r (with J1 = J2 = 0 the three CGs "
                 "coincide at psi = (pi, pi) and the inertia vanishes)",
             )
+        # Nearly so: eq. (2) comes close to a pole, the quadrature needs millions
+        # of panels, and plans stop landing (at a ratio of 1e-7 the simulated
+        # error near ψ = (π, π) is already 5e-6 rad). The inertia never falls below Ja, so only a body
+        # with tiny J + J1 + J2 needs the search over postures.
+        k = self.coefficients
+        largest = k.Ja + (k.k1 + k.k2 + k.k3 + 2.0 * (k.k6 + k.k7 + k.k8)) / k.m0
+        if k.Ja < MIN_INERTIA_RATIO * largest:
+            smallest, largest = self.inertia_range
+            if smallest < MIN_INERTIA_RATIO * largest:
+                raise InvalidInputError(
+                    "J", self.J,
+                    f"is too small for this body: its inertia about the system CG falls to "
+                    f"{smallest:.3g} kg·m², less than {MIN_INERTIA_RATIO:g} of its largest "
+                    f"({largest:.3g} kg·m²), and the model is singular there; raise J, J1 or J2",
+                )
 
     # -- derived constants --------------------------------------------------
 

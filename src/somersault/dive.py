@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import ANGLE_LIMIT, angle_vector, finite_scalar, momentum_value, positive_scalar, rate_bound
+from ._validation import (ANGLE_LIMIT, angle_vector, finite_scalar, integer_option,
+                          momentum_value, positive_scalar, rate_bound)
 from .body import Body
 from .errors import (
     InvalidInputError,
@@ -40,7 +41,7 @@ from .errors import (
     UnreachableTargetError,
 )
 from .planners import plan
-from .planners.bang_bang import two_switch_range
+from .planners.bang_bang import LONGEST_PLAN, two_switch_range
 from .simulation import simulate
 
 __all__ = ["Flight", "Dive", "DivePlan", "DiveError", "plan_dive", "feasible_range",
@@ -57,8 +58,8 @@ class DiveError(UnreachableTargetError):
     """A dive's flight time is outside what a method can meet; the message says what would help."""
 
 
-#: Accepted magnitudes of the flight's numbers (low, high, unit): far beyond
-#: any dive, and short of the flight times that no plan could last.
+#: Accepted magnitudes of the flight's numbers (low, high, unit), far beyond
+#: any dive; the flight they give must also last at most LONGEST_PLAN.
 FLIGHT_RANGES = {
     "takeoff_velocity": (0.0, 1e3, "m/s"),
     "drop": (0.0, 1e5, "m"),
@@ -116,6 +117,11 @@ class Flight:
                                         + (" in magnitude" if name == "horizontal_velocity"
                                            else ""))
             object.__setattr__(self, name, value)
+        if self.flight_time > LONGEST_PLAN:
+            raise InvalidInputError("drop", self.drop,
+                                    f"with takeoff_velocity {v0:g} m/s and gravity {g:g} m/s² "
+                                    f"gives a flight of {self.flight_time:.6g} s, longer than "
+                                    f"any plan ({LONGEST_PLAN:g} s)")
 
     @property
     def flight_time(self) -> float:
@@ -179,11 +185,10 @@ class Dive:
         count = finite_scalar("somersaults", self.somersaults)
         if count < 0:
             raise InvalidInputError("somersaults", self.somersaults, "must be >= 0")
-        theta = abs(self.takeoff_posture[2]) + 2.0 * math.pi * count
-        if theta > ANGLE_LIMIT:
+        object.__setattr__(self, "somersaults", count)
+        if abs(self.target[2]) > ANGLE_LIMIT:
             raise InvalidInputError("somersaults", self.somersaults,
                                     f"puts the entry angle beyond ±{ANGLE_LIMIT:g} rad")
-        object.__setattr__(self, "somersaults", count)
 
     @property
     def flight_time(self) -> float:
@@ -261,6 +266,10 @@ def plan_dive(dive: Dive, *, method: str = "bang-bang", **options) -> DivePlan:
         raise InvalidInputError("method", method,
                                 f"must be one of {list(DIVE_METHODS)} for a dive (a method "
                                 "that meets a prescribed final time)")
+    if "final_time" in options:
+        raise InvalidInputError("final_time", options["final_time"],
+                                "is not an option of plan_dive: the flight sets it "
+                                f"(T_f = {dive.flight_time:.6g} s)")
     T_f = dive.flight_time
     try:
         motion = plan(dive.body, dive.takeoff_posture, dive.target, u_max=dive.u_max,
@@ -364,6 +373,15 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     harder between the bracketing momenta; the answer is confirmed, and its
     margin measured, with the full time-optimal method.
 
+    Parameters
+    ----------
+    tolerance : float
+        Relative tolerance of the bisection, > 0.
+    largest_factor : float
+        Largest multiple of the starting momentum tried, >= 1.
+    intervals : int
+        Intervals of each trial's transcription, 4 to 2000.
+
     Raises
     ------
     DiveError
@@ -372,6 +390,10 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     from .planners.time_optimal import transcribe  # noqa: PLC0415
 
     tolerance = positive_scalar("tolerance", tolerance)
+    largest_factor = finite_scalar("largest_factor", largest_factor)
+    if largest_factor < 1.0:
+        raise InvalidInputError("largest_factor", largest_factor, "must be >= 1")
+    intervals = integer_option("intervals", intervals, 4, 2000)
     sign = -1.0 if dive.momentum < 0 else 1.0
     T_f = dive.flight_time
     target, x0 = dive.target, dive.takeoff_posture

@@ -8,7 +8,7 @@ feedback law ``u(t, x)``) and the model, and reports where the body ends up.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Set
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -98,7 +98,7 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
         For a callable: times at which its output may jump. The integration
         restarts there.
     t_eval : array_like, optional
-        Output times; by default the solver's own steps.
+        Output times inside ``t_span``; by default the solver's own steps.
     rtol, atol : float
         Tolerances of DOP853. θ does not feed back into the dynamics, so its
         local errors simply add up, to about (steps × rtol × |θ|); the tight
@@ -112,7 +112,9 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     Raises
     ------
     InvalidInputError
-        Bad ``x0``, ``t_span``, tolerances or target, or a ``t_span`` outside a plan.
+        Bad ``x0``, ``t_span``, tolerances or target, a ``t_span`` outside a
+        plan, ``t_eval`` times that are not finite or lie outside ``t_span``,
+        or ``breakpoints`` that are not a sequence of finite times.
     SimulationError
         The solver failed.
     """
@@ -200,7 +202,8 @@ def _segments(control, t_span, breakpoints):
     if t_span is None:
         raise InvalidInputError("t_span", t_span, "is required when control is a function")
     t0, t1 = _check_span(t_span)
-    if isinstance(breakpoints, (str, bytes)) or not isinstance(breakpoints, Iterable):
+    if (isinstance(breakpoints, (str, bytes, Set, Mapping)) or not isinstance(breakpoints, Iterable)
+            or getattr(breakpoints, "ndim", 1) != 1):
         raise InvalidInputError("breakpoints", breakpoints, "must be a sequence of times (s)")
     times = [finite_scalar(f"breakpoints[{i}]", b) for i, b in enumerate(breakpoints)]
     cuts = sorted({t0, t1, *(b for b in times if t0 < b < t1)})

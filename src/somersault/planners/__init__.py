@@ -31,12 +31,13 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
     body : Body
         The three-link body.
     x0, target : array_like, shape (3,)
-        Initial and target states (ψ1, ψ2, θ) in rad. The target angle is
+        Initial and target states (ψ1, ψ2, θ) in rad, each within ±1e6. The target angle is
         absolute: 1.5 somersaults from θ = −π/2 is θ = 5π/2 (ERRATA §6).
     u_max : float
-        Bound on each joint rate, |ψ̇i| <= u_max (rad/s), > 0.
+        Bound on each joint rate, |ψ̇i| <= u_max (rad/s), in [1e-6, 1e6].
     momentum : float
-        Angular momentum P0 about the system's CG (kg·m²/s), either sign.
+        Angular momentum P0 about the system's CG (kg·m²/s), either sign,
+        |P0| <= 1e9.
     modulo_2pi : bool, default False
         If true, the target angle may be shifted by whole turns and the
         fastest reachable shift is planned (the paper's "−2π" remark).
@@ -47,7 +48,7 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
         (:mod:`somersault.planners.time_optimal`), ``"min-effort"`` the least
         ∫|u|² at a prescribed final time (:mod:`somersault.planners.min_effort`).
     final_time : float, optional
-        Prescribed final time (s), > 0: for ``"bang-bang"`` the joint speed is
+        Prescribed final time (s), in (0, 1e5]: for ``"bang-bang"`` the joint speed is
         lowered until the plan lands then; required by ``"min-effort"``; not an
         option of ``"time-optimal"``.
     **options
@@ -63,8 +64,9 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
     ------
     InvalidInputError
         A vector of the wrong length or with a non-finite entry (or an angle
-        beyond ±1e6 rad), ``u_max <= 0``, a non-finite momentum, an unknown
-        method or an option the method does not take.
+        beyond ±1e6 rad), ``u_max`` or ``momentum`` or ``final_time`` out of
+        its range, a ``modulo_2pi`` that is not a bool, an unknown method or
+        an option the method does not take.
     UnreachableTargetError
         The method cannot reach the target (its message says why and what
         would help); :class:`~somersault.errors.NoDriftError` if the method

@@ -32,24 +32,35 @@ def get_method(name: str) -> Callable:
         raise InvalidInputError("method", name, f"must be one of {sorted(METHODS)}") from None
 
 
+#: Arguments that :func:`somersault.plan` passes to every method itself.
+COMMON_ARGUMENTS = frozenset({"body", "x0", "target", "u_max", "momentum", "modulo_2pi"})
+
+
 def check_options(name: str, function: Callable, options: dict) -> None:
     """Raise if ``options`` holds a keyword that the method ``name`` does not take."""
     if not options:  # the common case, on the planner's hot path
         return
-    known = _keywords(function)
+    try:
+        known = _keywords(function)
+    except TypeError:  # an unhashable callable: no cache
+        known = _keywords.__wrapped__(function)
     if known is None:
         return
     for key in options:
         if key not in known:
             raise InvalidInputError(key, options[key], f"is not an option of the {name!r} "
-                                    f"method; it takes {sorted(known)}")
+                                    f"method; it takes {sorted(known) or 'none'}")
 
 
 @lru_cache(maxsize=None)
 def _keywords(function: Callable) -> frozenset[str] | None:
-    """The keyword-only parameters of ``function``; None if it takes ``**kwargs``."""
-    parameters = inspect.signature(function).parameters
+    """The options ``function`` takes by keyword; None if it takes ``**kwargs``."""
+    try:
+        parameters = inspect.signature(function).parameters
+    except (TypeError, ValueError):  # no signature to read: let the call decide
+        return None
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
         return None
+    by_keyword = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
     return frozenset(key for key, p in parameters.items()
-                     if p.kind is inspect.Parameter.KEYWORD_ONLY)
+                     if p.kind in by_keyword and key not in COMMON_ARGUMENTS)

@@ -209,10 +209,18 @@ def plan_min_effort(body: Body, x0: tuple[float, float, float],
                     intervals: int = 60, seed: int = 0) -> MinEffortPlan:
     """Minimum effort at a fixed final time; call it through ``somersault.plan(..., final_time=T)``.
 
+    Parameters
+    ----------
+    intervals : int
+        Equal control intervals of the transcription (default 60; 2 to 5000).
+    seed : int
+        Seed of its random initial guesses, >= 0.
+
     Raises
     ------
     InvalidInputError
-        No ``final_time``, or ``modulo_2pi`` (the target angle is absolute here).
+        No ``final_time``, or ``modulo_2pi`` (the target angle is absolute
+        here), or an option out of its range.
     OptimizationError
         No run converged (IPOPT's statuses), or the motion fails the simulation check.
     """

@@ -73,6 +73,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validation import finite_scalar, finite_vector, positive_scalar
 from ..body import Body
 from ..dynamics import body_rate, momentum_map
 from ..errors import InvalidInputError, require
@@ -106,6 +107,8 @@ SETTING_RANGES = {
     "stiffness": (1.0, 1e5),         # rad/s
     "damping_ratio": (1e-2, 1e2),
     "model_tolerance": (1e-12, 1.0),  # rad
+    "gravity": (0.0, 1e3),           # m/s²
+    "takeoff_velocity": (0.0, 1e3),  # m/s, each component's magnitude
 }
 
 
@@ -151,21 +154,23 @@ class MujocoSettings:
     def __post_init__(self) -> None:
         g = self.gravity
         g = GRAVITY if g is True else 0.0 if g is False else g
-        if not (isinstance(g, (int, float)) and math.isfinite(g) and g >= 0):
-            raise InvalidInputError("gravity", self.gravity,
-                                    "must be True, False or a finite g >= 0 (m/s²)")
-        object.__setattr__(self, "gravity", float(g))
+        g = finite_scalar("gravity", g)
+        if not 0.0 <= g <= SETTING_RANGES["gravity"][1]:
+            raise InvalidInputError("gravity", self.gravity, "must be True, False or a g in "
+                                    f"[0, {SETTING_RANGES['gravity'][1]:g}] m/s²")
+        object.__setattr__(self, "gravity", g)
         for name in ("timestep", "stiffness", "damping_ratio", "model_tolerance"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
-                    and math.isfinite(value) and value > 0):
-                raise InvalidInputError(name, value, "must be a finite number > 0")
+            value = positive_scalar(name, getattr(self, name))
             low, high = SETTING_RANGES[name]
             if not low <= value <= high:
                 raise InvalidInputError(name, value, f"must lie in [{low:g}, {high:g}]")
-        velocity = self.takeoff_velocity
-        if len(velocity) != 2 or not all(math.isfinite(v) for v in velocity):
-            raise InvalidInputError("takeoff_velocity", velocity, "must be two finite numbers (m/s)")
+            object.__setattr__(self, name, value)
+        velocity = finite_vector("takeoff_velocity", self.takeoff_velocity, 2)
+        if max(map(abs, velocity)) > SETTING_RANGES["takeoff_velocity"][1]:
+            raise InvalidInputError("takeoff_velocity", self.takeoff_velocity,
+                                    f"must be within ±{SETTING_RANGES['takeoff_velocity'][1]:g} "
+                                    "m/s in each component")
+        object.__setattr__(self, "takeoff_velocity", velocity)
 
 
 def engine_body(body: Body) -> Body:

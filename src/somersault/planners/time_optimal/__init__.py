@@ -262,16 +262,18 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     ----------
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
-        local optimum (default 24).
+        local optimum (default 24; 4 to 2000).
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
-        longer than 120 × :data:`FINE_INTERVAL`).
+        longer than 120 × :data:`FINE_INTERVAL`; 4 to 5000).
     seed : int
-        Seed of its random initial guesses.
+        Seed of its random initial guesses, >= 0.
 
     Raises
     ------
+    InvalidInputError
+        An option out of its range.
     OptimizationError
         No convergence (with IPOPT's status) or a motion that fails the
         simulation check.
