@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 import warnings
@@ -376,6 +377,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             return args.run(args)
+    except BrokenPipeError:
+        # The reader left early (``somersault reproduce | head``): stop quietly,
+        # as Unix tools do, and keep Python from complaining at exit.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     except (SomersaultError, OSError) as error:
         # OSError: a file the user named cannot be read or written.
         message = " ".join(str(error).split())
