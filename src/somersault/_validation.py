@@ -15,7 +15,7 @@ import numpy as np
 from .errors import InvalidInputError
 
 __all__ = ["ANGLE_LIMIT", "finite_scalar", "positive_scalar", "finite_vector", "angle_vector",
-           "integer_option", "rate_bound", "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT",
+           "integer_option", "check_range", "is_sequence", "rate_bound", "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT",
            "output_folder"]
 
 #: Largest accepted |angle| (rad), about 159 000 turns. Beyond it the spacing
@@ -60,13 +60,18 @@ RATE_RANGE = (1e-6, 1e6)
 MOMENTUM_LIMIT = 1e9
 
 
+def check_range(field: str, value: object, number: float, low: float, high: float,
+                unit: str = "") -> float:
+    """Return ``number`` (``value`` as read), or raise unless ``low <= number <= high``."""
+    if not low <= number <= high:
+        raise InvalidInputError(field, value, f"must lie in [{low:g}, {high:g}]"
+                                + (f" {unit}" if unit else ""))
+    return number
+
+
 def rate_bound(field: str, value: object) -> float:
     """A joint-speed bound (rad/s): finite, > 0 and inside :data:`RATE_RANGE`."""
-    number = positive_scalar(field, value)
-    if not RATE_RANGE[0] <= number <= RATE_RANGE[1]:
-        raise InvalidInputError(field, value, f"must lie in [{RATE_RANGE[0]:g}, "
-                                f"{RATE_RANGE[1]:g}] rad/s")
-    return number
+    return check_range(field, value, positive_scalar(field, value), *RATE_RANGE, "rad/s")
 
 
 def momentum_value(field: str, value: object) -> float:
@@ -77,17 +82,25 @@ def momentum_value(field: str, value: object) -> float:
     return number
 
 
+def is_sequence(value: object) -> bool:
+    """Whether ``value`` can be read as an ordered, one-dimensional sequence of items.
+
+    Strings, sets and mappings cannot (a set has no order, a dict would give
+    its keys), nor can arrays of other than one dimension.
+    """
+    return not (isinstance(value, (str, bytes, Set, Mapping)) or not isinstance(value, Iterable)
+                or getattr(value, "ndim", 1) != 1)
+
+
 def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
     """Return ``value`` as a tuple of ``length`` finite floats, or raise.
 
-    Strings, sets and mappings are refused (a set has no order, a dict would
-    give its keys), and so are arrays of more than one dimension and bools
-    among the components.
+    Whatever :func:`is_sequence` refuses is refused, and so are bools and
+    complex numbers among the components.
     """
     if type(value) in (tuple, list):  # the common case, without the ABC checks below
         items = value
-    elif (isinstance(value, (str, bytes, Set, Mapping)) or not isinstance(value, Iterable)
-            or getattr(value, "ndim", 1) != 1):
+    elif not is_sequence(value):
         raise InvalidInputError(field, value, f"must be a sequence of {length} numbers")
     else:
         items = list(value)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import NOT_REAL_TYPES
+from ._validation import NOT_REAL_TYPES, check_range
 from .errors import BodyFileError, InvalidInputError
 
 __all__ = ["Body", "MassCoefficients", "PRESETS", "VALUE_RANGE", "MIN_INERTIA_RATIO"]
@@ -39,6 +39,11 @@ class MassCoefficients:
     k8: float
     m0: float
     Ja: float
+
+    @property
+    def a_max(self) -> float:
+        """Largest value of ``a(ψ)``, at ψ = (0, 0) where every cosine is 1 (all k are > 0)."""
+        return self.k1 + self.k2 + self.k3 + 2.0 * (self.k6 + self.k7 + self.k8)
 
     @cached_property
     def matrix(self) -> np.ndarray:
@@ -145,9 +150,7 @@ class Body:
             # Inertias only add to sums, so they have no lower bound of their
             # own; a body whose total inertia nearly vanishes is refused below.
             low = 0.0 if name.startswith("J") else VALUE_RANGE[0]
-            if not low <= value <= VALUE_RANGE[1]:
-                raise InvalidInputError(name, raw, f"must lie in [{low:g}, "
-                                        f"{VALUE_RANGE[1]:g}] {unit}")
+            check_range(name, raw, value, low, VALUE_RANGE[1], unit)
             object.__setattr__(self, name, value)
         if self.J == self.J1 == self.J2 == 0.0 and self.l1 == self.r == self.l2:
             # All three CGs coincide at ψ = (π, π): the inertia about the
@@ -159,12 +162,13 @@ class Body:
             )
         # Nearly so: eq. (2) comes close to a pole, the quadrature needs millions
         # of panels, and plans stop landing (at a ratio of 1e-7 the simulated
-        # error near ψ = (π, π) is already 5e-6 rad). The inertia never falls below Ja, so only a body
-        # with tiny J + J1 + J2 needs the search over postures.
+        # error near ψ = (π, π) is already 5e-6 rad). The inertia never falls
+        # below Ja, so only a body with tiny J + J1 + J2 needs the search over
+        # postures of inertia_range.
         k = self.coefficients
-        largest = k.Ja + (k.k1 + k.k2 + k.k3 + 2.0 * (k.k6 + k.k7 + k.k8)) / k.m0
+        largest = (k.m0 * k.Ja + k.a_max) / k.m0  # as in inertia_range
         if k.Ja < MIN_INERTIA_RATIO * largest:
-            smallest, largest = self.inertia_range
+            smallest = self.inertia_range[0]
             if smallest < MIN_INERTIA_RATIO * largest:
                 raise InvalidInputError(
                     "J", self.J,

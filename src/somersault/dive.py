@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import (ANGLE_LIMIT, angle_vector, finite_scalar, integer_option,
-                          momentum_value, positive_scalar, rate_bound)
+from ._validation import (ANGLE_LIMIT, angle_vector, check_range, finite_scalar,
+                          integer_option, momentum_value, positive_scalar, rate_bound)
 from .body import Body
 from .errors import (
     InvalidInputError,
@@ -111,11 +111,8 @@ class Flight:
         for name, value in (("takeoff_velocity", v0), ("drop", drop), ("gravity", g),
                             ("horizontal_velocity", vx)):
             low, high, unit = FLIGHT_RANGES[name]
-            if not low <= abs(value) <= high:
-                raise InvalidInputError(name, getattr(self, name),
-                                        f"must lie in [{low:g}, {high:g}] {unit}"
-                                        + (" in magnitude" if name == "horizontal_velocity"
-                                           else ""))
+            check_range(name, getattr(self, name), abs(value), low, high,
+                        unit + (" in magnitude" if name == "horizontal_velocity" else ""))
             object.__setattr__(self, name, value)
         if self.flight_time > LONGEST_PLAN:
             raise InvalidInputError("drop", self.drop,

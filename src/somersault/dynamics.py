@@ -162,5 +162,4 @@ def inertia_bounds(body: Body) -> tuple[float, float]:
     polished = minimize(lambda psi: float(inertia_terms(body, psi[0], psi[1])[0]), start,
                         method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
     a_min = min(float(a[index]), float(polished.fun))
-    a_max = k.k1 + k.k2 + k.k3 + 2.0 * (k.k6 + k.k7 + k.k8)
-    return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + a_max) / k.m0)
+    return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + k.a_max) / k.m0)

@@ -8,7 +8,6 @@ feedback law ``u(t, x)``) and the model, and reports where the body ends up.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Set
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -16,8 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
-from ._validation import (angle_vector, finite_scalar, finite_vector, momentum_value,
-                          positive_scalar)
+from ._validation import (angle_vector, finite_scalar, finite_vector, is_sequence,
+                          momentum_value, positive_scalar)
 from .body import Body
 from .dynamics import rhs
 from .errors import InvalidInputError, SomersaultError
@@ -202,8 +201,7 @@ def _segments(control, t_span, breakpoints):
     if t_span is None:
         raise InvalidInputError("t_span", t_span, "is required when control is a function")
     t0, t1 = _check_span(t_span)
-    if (isinstance(breakpoints, (str, bytes, Set, Mapping)) or not isinstance(breakpoints, Iterable)
-            or getattr(breakpoints, "ndim", 1) != 1):
+    if not is_sequence(breakpoints):
         raise InvalidInputError("breakpoints", breakpoints, "must be a sequence of times (s)")
     times = [finite_scalar(f"breakpoints[{i}]", b) for i, b in enumerate(breakpoints)]
     cuts = sorted({t0, t1, *(b for b in times if t0 < b < t1)})

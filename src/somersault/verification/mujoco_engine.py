@@ -73,7 +73,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import finite_scalar, finite_vector, positive_scalar
+from .._validation import check_range, finite_scalar, finite_vector, positive_scalar
 from ..body import Body
 from ..dynamics import body_rate, momentum_map
 from ..errors import InvalidInputError, require
@@ -161,9 +161,7 @@ class MujocoSettings:
         object.__setattr__(self, "gravity", g)
         for name in ("timestep", "stiffness", "damping_ratio", "model_tolerance"):
             value = positive_scalar(name, getattr(self, name))
-            low, high = SETTING_RANGES[name]
-            if not low <= value <= high:
-                raise InvalidInputError(name, value, f"must lie in [{low:g}, {high:g}]")
+            check_range(name, value, value, *SETTING_RANGES[name])
             object.__setattr__(self, name, value)
         velocity = finite_vector("takeoff_velocity", self.takeoff_velocity, 2)
         if max(map(abs, velocity)) > SETTING_RANGES["takeoff_velocity"][1]:
