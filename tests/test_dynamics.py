@@ -16,6 +16,7 @@ from somersault.dynamics import (
     inertia_terms,
     momentum_from_rates,
     momentum_map,
+    point_rhs,
     rhs,
 )
 from somersault.kinematics import angular_momentum, segment_positions, segment_velocities
@@ -90,6 +91,20 @@ def test_package_momentum_map_equals_the_symbolic_geometry(symbolic, body, data)
     assert expected == pytest.approx(momentum, rel=1e-12, abs=1e-9)
     assert momentum_from_rates(body, x, x_dot) == pytest.approx(momentum, rel=1e-12, abs=1e-9)
     assert angular_momentum(body, x, x_dot) == pytest.approx(momentum, rel=1e-12, abs=1e-9)
+
+
+@given(body=bodies(), data=st.data())
+def test_point_rhs_conserves_the_geometric_momentum(body, data):
+    # The integrator's scalar form of eq. (3), checked against the momentum of
+    # the segments' own velocities (kinematics), not against rhs().
+    x = np.array(data.draw(st.lists(st.floats(-7, 7), min_size=3, max_size=3)))
+    u = np.array(data.draw(st.lists(st.floats(-10, 10), min_size=2, max_size=2)))
+    momentum = data.draw(st.floats(-200, 200))
+    x_dot = point_rhs(body, momentum)(x, u)
+    assert x_dot.shape == (3,)
+    np.testing.assert_array_equal(x_dot[:2], u)
+    assert angular_momentum(body, x, x_dot) == pytest.approx(momentum, rel=1e-12, abs=1e-9)
+    np.testing.assert_allclose(x_dot, rhs(body, x, u, momentum), rtol=1e-13, atol=1e-12)
 
 
 def test_functions_are_vectorised(nam2003):

@@ -16,6 +16,9 @@ This is eq. (2) with the factor m0 on J1 and J2 that the paper drops (ERRATA
 
 from __future__ import annotations
 
+import math
+from typing import Callable
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
@@ -24,7 +27,7 @@ from .body import Body
 
 __all__ = [
     "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map", "body_rate", "rhs",
-    "momentum_from_rates", "inertia_bounds",
+    "point_rhs", "momentum_from_rates", "inertia_bounds",
 ]
 
 
@@ -127,6 +130,29 @@ def rhs(body: Body, x: ArrayLike, u: ArrayLike, momentum: float) -> NDArray:
     theta_dot = body_rate(body, x, u, momentum)
     u_full = np.broadcast_to(u, theta_dot.shape + (2,))
     return np.concatenate([u_full, theta_dot[..., None]], axis=-1)
+
+
+def point_rhs(body: Body, momentum: float) -> Callable[[NDArray, NDArray], NDArray]:
+    """Eq. (3) for one state at a time, as an integrator calls it: ``f(x, u) -> ẋ``.
+
+    The same formula as :func:`rhs` on plain floats (no broadcasting), about
+    ten times faster for a single state of shape (3,) and input of shape (2,).
+    """
+    k = body.coefficients
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = k.matrix.tolist()
+    drift, own1, own2, base = k.m0 * momentum, k.m0 * body.J1, k.m0 * body.J2, k.m0 * k.Ja
+    cos = math.cos
+
+    def f(x: NDArray, u: NDArray) -> NDArray:
+        psi1, psi2 = float(x[0]), float(x[1])
+        u1, u2 = float(u[0]), float(u[1])
+        cos1, cos2, cos12 = cos(psi1), cos(psi2), cos(psi1 - psi2)
+        denominator = base + a0 + a1 * cos1 + a2 * cos2 + a3 * cos12
+        reaction = ((own1 + b0 + b1 * cos1 + b2 * cos2 + b3 * cos12) * u1
+                    + (own2 + c0 + c1 * cos1 + c2 * cos2 + c3 * cos12) * u2)
+        return np.array((u1, u2, (drift + reaction) / denominator))
+
+    return f
 
 
 def momentum_from_rates(body: Body, x: ArrayLike, x_dot: ArrayLike) -> NDArray:

@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 from ._validation import (angle_vector, finite_scalar, finite_vector, is_sequence,
                           momentum_value, positive_scalar)
 from .body import Body
-from .dynamics import rhs
+from .dynamics import point_rhs
 from .errors import InvalidInputError, SomersaultError
 
 __all__ = ["simulate", "Simulation", "SimulationError"]
@@ -134,11 +134,12 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     times, states, inputs = [], [], []
     nfev = 0
     state = x0
+    model = point_rhs(body, momentum)
     for index, (t_start, t_end, law) in enumerate(segments):
         last = index == len(segments) - 1
 
         def f(t: float, x: NDArray, law: Callable = law) -> NDArray:
-            return rhs(body, x, _input(law, t, x), momentum)
+            return model(x, _input(law, t, x))
 
         local_eval = None
         if t_eval_array is not None:

@@ -233,8 +233,9 @@ def sub_arcs(refined: Refined, u_max: float):
 
 def build_arcs(body: Body, model, refined: Refined, x0, u_max: float, momentum: float):
     """Arcs with their start states, integrating singular-law arcs once (dense output)."""
-    from ...dynamics import rhs as model_rhs  # noqa: PLC0415
+    from ...dynamics import point_rhs  # noqa: PLC0415
 
+    model_rhs = point_rhs(body, momentum)
     arcs, pieces = [], []
     t, state = 0.0, np.asarray(x0, float)
     for kinds, duration, follows_law, rates in sub_arcs(refined, u_max):
@@ -249,8 +250,7 @@ def build_arcs(body: Body, model, refined: Refined, x0, u_max: float, momentum: 
             end[2] = state[2] + float(body_rotation(body, state[:2], rates, momentum, duration))
             pieces.append(("bang", arc, state.copy(), None))
         else:
-            solution = solve_ivp(lambda time_, y, law=law: model_rhs(body, y, law(time_, y),
-                                                                     momentum),
+            solution = solve_ivp(lambda time_, y, law=law: model_rhs(y, law(time_, y)),
                                  (t, t + duration), state, method="DOP853", rtol=1e-13,
                                  atol=1e-14, dense_output=True)
             end = solution.y[:, -1]
