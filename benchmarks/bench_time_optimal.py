@@ -5,10 +5,12 @@ momenta of both signs and speed bounds):
 
 * T of the two-switch plan and T* of the time-optimal method, and their ratio;
 * the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
-  transcription on 24 intervals, a warm-started one on >= 120, the exact refinement and the
-  simulation check; the Pontryagin check, computed when first asked for, is not included);
-* the reference: a direct transcription on 400 intervals from the same seven initial
-  guesses, its T and its solve time, measured in the same run.
+  transcription on 8 intervals (two RK4 steps each), a warm-started one on >= 120 (one RK4
+  step each), the exact refinement and the simulation check; the Pontryagin check, computed
+  when first asked for, is not included);
+* the reference: a direct transcription on 400 intervals (one RK4 step each, as accurate as
+  two there and a third faster) from the same seven initial guesses, its T and its solve
+  time, measured in the same run.
 
 Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 """
@@ -71,7 +73,7 @@ def main() -> None:
         method_time = time.perf_counter() - start
         start = time.perf_counter()
         reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                               intervals=REFERENCE_INTERVALS)
+                               intervals=REFERENCE_INTERVALS, substeps=1)
         reference_time = time.perf_counter() - start
         error = float(np.max(np.abs(
             somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))

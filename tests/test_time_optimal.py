@@ -186,6 +186,47 @@ def test_structure_of_a_synthetic_control():
     np.testing.assert_allclose(times, [0.305, 0.5, 0.7, 1.0], atol=1.0 / N)
 
 
+@pytest.mark.parametrize("dip, short_arc", [(0.1, True), (0.8, False)])
+def test_a_dip_between_equal_bang_values(dip, short_arc):
+    """Three intervals at a mean rate of ``dip`` u_max inside a + arc.
+
+    A deep dip is a short − arc as long as the dip (the grid's mean of + and
+    −); a shallow one is a blip the + arc absorbs.
+    """
+    N, T, u_max = 100, 1.0, 2.0
+    u = np.full((N, 2), u_max)
+    u[40:43, 0] = dip * u_max
+    u[:, 1] = np.where(np.arange(N) < 70, u_max, -u_max)
+    synthetic = Transcription(intervals=N, T=T, u=u, x=np.zeros((N + 1, 3)),
+                              status="Solve_Succeeded", guess="synthetic", runs=(), solve_time=0)
+    structure = detect_structure(synthetic, u_max)
+    kinds = [k for k, _ in structure]
+    if short_arc:
+        assert kinds == [("+", "+"), ("-", "+"), ("+", "+"), ("+", "-")]
+        # 3 intervals at mean 0.1 u_max: a fraction (1 - 0.1) / 2 of them at −u_max.
+        assert structure[1][1] == pytest.approx(0.03 * 0.45, rel=1e-9)
+        assert structure[0][1] + 0.5 * structure[1][1] == pytest.approx(0.415, rel=1e-9)
+    else:
+        assert kinds == [("+", "+"), ("+", "-")]
+    assert sum(d for _, d in structure) == pytest.approx(T)
+
+
+def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003, monkeypatch):
+    """IPOPT stopped after 10 iterations: Gauss–Newton lands the same motion."""
+    from somersault.planners.time_optimal import refinement
+
+    x0 = (0.30473822317597543, -0.5309795966603521, 0.0)
+    target = (-0.06505244777485797, 0.4741861932592554, 7.386065648651293)
+    converged = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, method="time-optimal")
+    monkeypatch.setattr(refinement, "MAX_ITERATIONS", 10)
+    stopped = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, method="time-optimal")
+    assert "Gauss-Newton" in stopped.refinement_status
+    assert stopped.singular_arcs == "law"
+    assert np.max(np.abs(simulate(nam2003, x0, stopped, momentum=70.0).final_error)) <= 1e-7
+    assert stopped.T == pytest.approx(converged.T, rel=1e-6)
+    assert stopped.T <= stopped.transcription.T * (1 + 1e-6)
+
+
 def test_plan_command_with_time_optimal_json(capsys):
     assert main(["plan", "--method", "time-optimal", *PAPER_ARGS, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -93,7 +93,6 @@ Beyond it the method raises :class:`OptimizationError`: the structure read
 off the grid misses an arc."""
 FINE_INTERVAL = 0.02
 """s: the longest interval of the transcription whose structure is refined."""
-"""s: the longest RK4 step of the refinement's shooting on singular arcs."""
 
 
 @dataclass(frozen=True)
@@ -254,7 +253,7 @@ def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
 @register("time-optimal")
 def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                       target: tuple[float, float, float], *, u_max: float, momentum: float,
-                      modulo_2pi: bool = False, intervals: int = 24,
+                      modulo_2pi: bool = False, intervals: int = 8,
                       fine_intervals: int = 120, seed: int = 0) -> TimeOptimalPlan:
     """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
 
@@ -262,7 +261,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     ----------
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
-        local optimum (default 24; 4 to 2000).
+        local optimum (default 8; 4 to 2000).
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
@@ -293,9 +292,11 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         if shifted == tuple(x0):  # a whole number of turns away: already there
             return dataclasses.replace(_at_target(body, x0, momentum, u_max), turns=turns)
         try:
-            # The coarse grid only has to pick the basin: a loose tolerance will do.
+            # The coarse grid only has to pick the basin: a loose tolerance will do,
+            # but on its long intervals (~0.1 s) it takes two RK4 steps.
             transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                                       intervals=intervals, seed=seed, tolerance=1e-6)
+                                       intervals=intervals, seed=seed, tolerance=1e-6,
+                                       substeps=2)
         except OptimizationError as error:
             failures.append(str(error))
             continue
@@ -312,8 +313,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     for attempt in range(2):
         # Attempt 2 reads the structure off a grid twice as fine, for arcs
         # the first one blurred.
+        # Its intervals (<= 0.02 s) are short enough for one RK4 step each.
         transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                                   intervals=fine * 2**attempt, warm_start=coarse)
+                                   intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
         structure = detect_structure(transcription, u_max)
         for refined in _refinements(body, x0, shifted, structure, transcription, u_max,
                                     momentum, failures):

@@ -22,6 +22,13 @@ __all__ = ["Refined", "refine", "refine_piecewise", "sub_arcs", "build_arcs"]
 
 
 SUBSTEP = 5e-3
+"""s: the longest RK4 step of the refinement's shooting on singular arcs."""
+
+MAX_ITERATIONS = 100
+"""Iterations of the refinement's IPOPT before its last iterate is projected."""
+
+PROJECTION_TOLERANCE = 1e-11
+"""rad: how closely a projected refinement meets its end and entry conditions."""
 
 
 PIECE = 0.01
@@ -99,7 +106,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     solver = ca.nlpsol("refinement", "ipopt",
                        {"x": durations, "f": ca.sum1(durations), "g": constraints},
                        {"print_time": False,
-                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 100,
+                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": MAX_ITERATIONS,
                                   "tol": 1e-13, "constr_viol_tol": 1e-13,
                                   "hessian_approximation": "limited-memory"}})
     lower_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)])
@@ -107,16 +114,55 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     start = time.perf_counter()
     solution = solver(x0=np.array([d for _, d in structure]), lbx=0.0, ubx=np.inf,
                       lbg=lower_g, ubg=upper_g)
-    elapsed = time.perf_counter() - start
     status = solver.stats()["return_status"]
+    found = np.asarray(solution["x"]).ravel()
+    multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
     if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
-        raise OptimizationError(f"the switching-time refinement (singular-arc law) did not "
-                                f"converge: IPOPT status {status!r} for the structure "
-                                f"{structure_text(kinds)}")
-    multipliers = np.asarray(solution["lam_g"]).ravel()
-    return Refined(durations=np.asarray(solution["x"]).ravel(), kinds=kinds, status=status,
-                    terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:n_equal],
-                    solve_time=elapsed, singular="law", controls=(None,) * len(kinds))
+        projected = None
+        if status == "Maximum_Iterations_Exceeded":
+            ends = ca.Function("ends", [durations],
+                               [constraints, ca.jacobian(constraints[:n_equal], durations)])
+            projected = _projected(ends, found, n_equal, u_max)
+        if projected is None:
+            raise OptimizationError(f"the switching-time refinement (singular-arc law) did not "
+                                    f"converge: IPOPT status {status!r} for the structure "
+                                    f"{structure_text(kinds)}")
+        found, multipliers = projected
+        status = f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions"
+    return Refined(durations=found, kinds=kinds, status=status,
+                    terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
+                    solve_time=time.perf_counter() - start, singular="law",
+                    controls=(None,) * len(kinds))
+
+
+def _projected(ends, durations: NDArray, n_equal: int, u_max: float):
+    """The durations moved onto the end and entry conditions, or None.
+
+    For a refinement whose limited-memory IPOPT stalls short of its dual
+    tolerance, though its objective has settled (a flat direction of the
+    structure): Gauss–Newton steps of least norm on the equality constraints,
+    kept if they meet them to :data:`PROJECTION_TOLERANCE` with non-negative
+    durations and the singular rates within ±u_max. The multipliers are the least-squares
+    solution of the stationarity condition 1 + Jᵀν = 0 (no active bound).
+    """
+    d, best = durations.copy(), None
+    for _ in range(8):
+        values, jacobian = (np.asarray(v).copy() for v in ends(d))
+        values = values.ravel()
+        miss = float(np.max(np.abs(values[:n_equal])))
+        if best is not None and miss >= best[0]:
+            break  # no longer converging (a vanishing arc makes the Jacobian singular)
+        best = (miss, d, values, jacobian)
+        if miss <= PROJECTION_TOLERANCE:
+            break
+        d = d + np.linalg.lstsq(jacobian, -values[:n_equal], rcond=None)[0]
+    miss, d, values, jacobian = best
+    rates = values[n_equal:]
+    if (miss > PROJECTION_TOLERANCE or np.any(d < 0.0)
+            or (rates.size and np.max(np.abs(rates)) > u_max * (1 + 1e-12))):
+        return None
+    multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
+    return d, multipliers
 
 
 def refine_piecewise(body: Body, x0, target, structure, transcription: Transcription, *,

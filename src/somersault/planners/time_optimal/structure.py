@@ -10,6 +10,16 @@ from .transcription import Transcription
 __all__ = ["detect_structure", "structure_of", "merged", "structure_text"]
 
 
+BLIP = 0.5
+"""Of u_max: a short run dipping further than this between equal bang values is an arc."""
+
+
+def _mean(values: NDArray, edges: NDArray, first: int, last: int) -> float:
+    """The time-weighted mean rate over intervals ``first`` to ``last - 1``."""
+    widths = np.diff(edges[first:last + 1])
+    return float(np.dot(values[first:last], widths) / widths.sum())
+
+
 def _joint_runs(values: NDArray, edges: NDArray, u_max: float, tolerance: float):
     """Per joint: runs (kind, t_start, t_end) with kind "+", "-", "S" or "0", switches placed.
 
@@ -47,11 +57,21 @@ def _joint_runs(values: NDArray, edges: NDArray, u_max: float, tolerance: float)
         if before in ("+", "-") and after in ("+", "-") and before != after:
             u_b = u_max if before == "+" else -u_max
             u_a = -u_b
-            widths = np.diff(edges[first:last + 1])
-            mean = float(np.dot(values[first:last], widths) / widths.sum())
+            mean = _mean(values, edges, first, last)
             switch = t0 + (t1 - t0) * (mean - u_a) / (u_b - u_a)
             arcs[-1][2] = switch
             arcs.append([after, switch, t1])
+        elif before in ("+", "-") and before == after and (
+                abs(_mean(values, edges, first, last) - (u_max if before == "+" else -u_max))
+                > BLIP * u_max):
+            # A deep dip between equal bang values: a short arc of the other
+            # sign (two switches inside the run), centred, as long as the dip.
+            u_b = u_max if before == "+" else -u_max
+            width = (t1 - t0) * (u_b - _mean(values, edges, first, last)) / (2.0 * u_b)
+            middle = 0.5 * (t0 + t1)
+            arcs[-1][2] = middle - 0.5 * width
+            arcs.append(["-" if before == "+" else "+", middle - 0.5 * width, middle + 0.5 * width])
+            arcs.append([before, middle + 0.5 * width, t1])
         elif arcs:
             arcs[-1][2] = t1  # a blip: the neighbour goes on
         else:
@@ -99,7 +119,7 @@ def structure_of(edges: NDArray, u: NDArray, u_max: float, *, tolerance: float =
         if kinds != ("0", "0"):
             kinds = tuple("S" if kind == "0" else kind for kind in kinds)
         structure.append([kinds, b - a])
-    shortest = 3.0 * float(np.median(np.diff(edges)))
+    shortest = 3.5 * float(np.median(np.diff(edges)))  # up to three intervals
     return merged(_without_singular_fragments(merged(structure), shortest))
 
 
