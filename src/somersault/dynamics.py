@@ -185,7 +185,13 @@ def inertia_bounds(body: Body) -> tuple[float, float]:
     a, _, _ = inertia_terms(body, psi1, psi2)
     index = np.unravel_index(np.argmin(a), a.shape)
     start = np.array([psi1[index], psi2[index]])
-    polished = minimize(lambda psi: float(inertia_terms(body, psi[0], psi[1])[0]), start,
-                        method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
+    a0, a1, a2, a3 = k.matrix[0].tolist()
+
+    def a_of(psi: NDArray) -> float:  # the first row of inertia_terms, on plain floats
+        psi1, psi2 = float(psi[0]), float(psi[1])
+        return a0 + a1 * math.cos(psi1) + a2 * math.cos(psi2) + a3 * math.cos(psi1 - psi2)
+
+    polished = minimize(a_of, start, method="Nelder-Mead",
+                        options={"xatol": 1e-10, "fatol": 1e-14})
     a_min = min(float(a[index]), float(polished.fun))
     return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + k.a_max) / k.m0)
