@@ -8,9 +8,10 @@ momenta of both signs and speed bounds):
   transcription on 8 intervals (two RK4 steps each), a warm-started one on >= 120 (one RK4
   step each), the exact refinement and the simulation check; the Pontryagin check, computed
   when first asked for, is not included);
-* the reference: a direct transcription on 400 intervals (one RK4 step each, as accurate as
-  two there and a third faster) from the same seven initial guesses, its T and its solve
-  time, measured in the same run.
+* the reference: a direct transcription on 400 intervals from the same seven initial
+  guesses, its T and its solve time, measured in the same run; with one RK4 step per
+  interval (as accurate as two there, and a third faster: the strict baseline) and with two
+  (``transcribe``'s default).
 
 Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 """
@@ -56,12 +57,13 @@ def cases(count: int = 20, seed: int = 7):
 
 def main() -> None:
     print(f"date: {date.today()}")
-    rows, ratios, speedups = [], [], []
+    rows, ratios, speedups, speedups_2, steps_disagree = [], [], [], [], []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
-              "|T*-T_ref|/T_ref | method [s] | reference [s] | speed-up | singular arcs | "
-              "Pontryagin | final error [rad] |")
+              "|T*-T_ref|/T_ref | method [s] | reference, 1 RK4 step [s] | speed-up | "
+              "reference, 2 RK4 steps [s] | speed-up | singular arcs | Pontryagin | "
+              "final error [rad] |")
     print(header)
-    print("|" + "---|" * 12)
+    print("|" + "---|" * 14)
     for name, body, x0, target, u_max, momentum in cases():
         try:
             two_switch = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum).T
@@ -75,6 +77,11 @@ def main() -> None:
         reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
                                intervals=REFERENCE_INTERVALS, substeps=1)
         reference_time = time.perf_counter() - start
+        start = time.perf_counter()
+        reference_2 = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                 intervals=REFERENCE_INTERVALS, substeps=2)
+        reference_2_time = time.perf_counter() - start
+        steps_disagree.append(abs(reference_2.T - reference.T) / reference.T)
         error = float(np.max(np.abs(
             somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))
         agreement = abs(fastest.T - reference.T) / reference.T
@@ -82,10 +89,12 @@ def main() -> None:
         speedup = reference_time / method_time
         ratios.append(ratio)
         speedups.append(speedup)
+        speedups_2.append(reference_2_time / method_time)
         rows.append((agreement, fastest.T <= two_switch or math.isnan(two_switch), error,
                      method_time))
         print(f"| {name} | {two_switch:.4f} | {fastest.T:.5f} | {ratio:.3f} | {reference.T:.5f} | "
               f"{agreement:.1e} | {method_time:.2f} | {reference_time:.2f} | {speedup:.1f} | "
+              f"{reference_2_time:.2f} | {speedups_2[-1]:.1f} | "
               f"{fastest.singular_arcs} | {'holds' if fastest.pontryagin.holds else 'fails'} | "
               f"{error:.0e} |", flush=True)
     print()
@@ -96,8 +105,12 @@ def main() -> None:
     print(f"largest simulated final error: {max(r[2] for r in rows):.1e} rad")
     print(f"method solve time: median {statistics.median(r[3] for r in rows):.2f} s, "
           f"largest {max(r[3] for r in rows):.2f} s")
-    print(f"speed-up over the reference: median {statistics.median(speedups):.1f}, "
+    print(f"speed-up over the reference (1 RK4 step): median {statistics.median(speedups):.1f}, "
           f"range {min(speedups):.1f} .. {max(speedups):.1f}")
+    print(f"speed-up over the reference (2 RK4 steps): median "
+          f"{statistics.median(speedups_2):.1f}, range {min(speedups_2):.1f} .. "
+          f"{max(speedups_2):.1f}")
+    print(f"the two references' T agree to {max(steps_disagree):.1e} (relative)")
 
 
 if __name__ == "__main__":

@@ -227,6 +227,32 @@ def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003
     assert stopped.T <= stopped.transcription.T * (1 + 1e-6)
 
 
+def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
+    """A dive whose singular-arc law, refined without rate bounds, exceeds u_max by ~9 %.
+
+    The refinement then solves again with the bounds; the motion returned
+    keeps |u| <= u_max everywhere and lands.
+    """
+    from somersault.planners.time_optimal import refinement
+
+    checks = []
+    within = refinement._within
+    monkeypatch.setattr(refinement, "_within",
+                        lambda rates, u_max: checks.append(within(rates, u_max)) or checks[-1])
+    body = somersault.Body(M=57.681284835273566, m1=5.604853791895962, m2=13.173508348430893,
+                           l1=0.40112027261562283, l2=0.8735214784107854, r=0.12316916215921599,
+                           J=1.2549188177584352, J1=0.0, J2=0.33886009854634774)
+    x0 = (-0.8170087898739087, 0.08228764275297751, 1.5190916641669094)
+    target = (0.006217789040279975, 0.2970715013543045, 14.085462278526082)
+    u_max, momentum = 5.44505623605663, 138.38303001655157
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    assert False in checks  # the unbounded refinement broke the bound
+    assert fastest.singular_arcs == "law"
+    t = np.linspace(0.0, fastest.T, 2001)
+    assert np.max(np.abs(fastest.u(t))) <= u_max * (1 + 1e-9)
+    assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
+
+
 def test_plan_command_with_time_optimal_json(capsys):
     assert main(["plan", "--method", "time-optimal", *PAPER_ARGS, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

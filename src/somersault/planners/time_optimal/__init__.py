@@ -19,19 +19,26 @@ for joint 1, ``g1 = ∂γ1/∂ψ1 + u2 (∂γ3/∂ψ1 − ∂γ2/∂ψ2)`` and
 
 The method, in three steps:
 
-1. **Reference transcription** (:func:`transcribe`): direct multiple
-   shooting with CasADi and IPOPT on N equal intervals (RK4, piecewise
-   constant controls), from several initial guesses (the two-switch plan
-   where it exists, the four two-arc sign patterns, seeded random inputs);
-   the best converged solution is kept.
+1. **Transcription** (:func:`transcribe`): direct multiple shooting with
+   CasADi and IPOPT on N equal intervals (RK4, piecewise constant controls).
+   A coarse grid (8 intervals, two RK4 steps each) from several initial
+   guesses (the two-switch plan where it exists, the four two-arc sign
+   patterns, seeded random inputs) picks the basin; the best converged
+   solution warm-starts a fine grid (intervals of at most 0.02 s, one RK4
+   step each).
 2. **Structure** (:func:`detect_structure`): per joint, runs of ``+u_m``,
-   ``−u_m`` and interior values; a run of interior values longer than two
-   intervals is a singular arc, a shorter one a switch inside its interval.
+   ``−u_m`` and interior values; a run of interior values longer than three
+   intervals is a singular arc, a shorter one a switch inside its interval
+   (or, dipping deep between equal bang values, a short arc of the other sign).
 3. **Refinement** (:func:`refine`): switching-time optimisation by shooting
    over the exact piecewise dynamics (on bang arcs the joint angles are linear
    and θ is the composite Gauss–Legendre rule of the two-switch planner; on
    singular arcs RK4 with steps of at most 5 ms follows the singular-arc law,
-   starting on its curve g = 0), solved with IPOPT. The returned control is exactly
+   starting on its curve g = 0), solved with IPOPT (limited-memory). If IPOPT
+   runs out of iterations with its objective settled short of its dual
+   tolerance, its last iterate is projected onto the end conditions by
+   Gauss–Newton and polished by Newton steps in their null space (and the
+   status says so). The returned control is exactly
    piecewise constant, or follows the singular law.
 
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
@@ -116,7 +123,9 @@ class TimeOptimalPlan(Motion):
     coarse_transcription : Transcription
         The multi-start transcription that picked the local optimum.
     refinement_status : str
-        IPOPT's status of the switching-time refinement.
+        IPOPT's status of the switching-time refinement, with
+        ``"Gauss-Newton onto the end conditions, Newton in their null space"``
+        appended if its last iterate was projected and polished.
     singular_arcs : str
         ``"law"`` if the singular arcs follow the singular-arc law exactly,
         ``"piecewise"`` if the law's refinement did not converge and they have

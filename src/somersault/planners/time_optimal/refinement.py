@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
+from scipy.linalg import null_space
 
 from ...body import Body
 from ...controls import Arc, joint_kind
@@ -25,7 +26,7 @@ SUBSTEP = 5e-3
 """s: the longest RK4 step of the refinement's shooting on singular arcs."""
 
 MAX_ITERATIONS = 100
-"""Iterations of the refinement's IPOPT before its last iterate is projected."""
+"""Iterations of the refinement's IPOPT before its last iterate is projected and polished."""
 
 PROJECTION_TOLERANCE = 1e-11
 """rad: how closely a projected refinement meets its end and entry conditions."""
@@ -97,72 +98,120 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
                                              ca.DM.zeros(len(free), substeps + 1))
         bounds_rate.append(ca.vec(rates))
         state = trajectory[:, -1]
-    constraints = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry, *bounds_rate)
-    n_equal = 3 + int(sum(e.numel() for e in entry))
-    n_rate = constraints.numel() - n_equal
+    equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
+    rates = ca.vertcat(*bounds_rate)
+    n_equal = equalities.numel()
     if len(kinds) < n_equal:
         raise OptimizationError(f"the structure {structure_text(kinds)} has {len(kinds)} arcs, "
                                 f"too few for its {n_equal} end and entry conditions")
-    solver = ca.nlpsol("refinement", "ipopt",
-                       {"x": durations, "f": ca.sum1(durations), "g": constraints},
-                       {"print_time": False,
-                        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": MAX_ITERATIONS,
-                                  "tol": 1e-13, "constr_viol_tol": 1e-13,
-                                  "hessian_approximation": "limited-memory"}})
-    lower_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)])
-    upper_g = np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)])
     start = time.perf_counter()
-    solution = solver(x0=np.array([d for _, d in structure]), lbx=0.0, ubx=np.inf,
-                      lbg=lower_g, ubg=upper_g)
-    status = solver.stats()["return_status"]
-    found = np.asarray(solution["x"]).ravel()
-    multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
-    if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
-        projected = None
-        if status == "Maximum_Iterations_Exceeded":
-            ends = ca.Function("ends", [durations],
-                               [constraints, ca.jacobian(constraints[:n_equal], durations)])
-            projected = _projected(ends, found, n_equal, u_max)
-        if projected is None:
-            raise OptimizationError(f"the switching-time refinement (singular-arc law) did not "
-                                    f"converge: IPOPT status {status!r} for the structure "
-                                    f"{structure_text(kinds)}")
-        found, multipliers = projected
-        status = f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions"
+    guess = np.array([d for _, d in structure])
+    # The singular laws' rates usually stay well inside ±u_max: solve without
+    # those bounds (fewer constraints, faster convergence) and impose them
+    # only if the answer breaks them.
+    for bounded in (False, True) if rates.numel() else (False,):
+        constraints = ca.vertcat(equalities, rates) if bounded else equalities
+        n_rate = constraints.numel() - n_equal
+        solver = ca.nlpsol("refinement", "ipopt",
+                           {"x": durations, "f": ca.sum1(durations), "g": constraints},
+                           {"print_time": False,
+                            "ipopt": {"print_level": 0, "sb": "yes",
+                                      "max_iter": MAX_ITERATIONS, "tol": 1e-13,
+                                      "constr_viol_tol": 1e-13,
+                                      "hessian_approximation": "limited-memory"}})
+        solution = solver(x0=guess, lbx=0.0, ubx=np.inf,
+                          lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
+                          ubg=np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)]))
+        status = solver.stats()["return_status"]
+        found = np.asarray(solution["x"]).ravel()
+        multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
+        ends = ca.Function("ends", [durations],
+                           [equalities, ca.jacobian(equalities, durations), rates])
+        if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+            projected = None
+            if status == "Maximum_Iterations_Exceeded":
+                projected = _projected(ends, found, u_max)
+            if projected is None:
+                raise OptimizationError(f"the switching-time refinement (singular-arc law) did "
+                                        f"not converge: IPOPT status {status!r} for the "
+                                        f"structure {structure_text(kinds)}")
+            found, multipliers = projected
+            status = (f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions, "
+                      f"Newton in their null space")
+        if bounded or _within(np.asarray(ends(found)[2]).ravel(), u_max):
+            break
+        guess = found
     return Refined(durations=found, kinds=kinds, status=status,
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
                     solve_time=time.perf_counter() - start, singular="law",
                     controls=(None,) * len(kinds))
 
 
-def _projected(ends, durations: NDArray, n_equal: int, u_max: float):
-    """The durations moved onto the end and entry conditions, or None.
+def _within(rates: NDArray, u_max: float) -> bool:
+    """Whether the singular laws' rates (all substeps) keep within ±u_max."""
+    return not rates.size or float(np.max(np.abs(rates))) <= u_max * (1 + 1e-12)
+
+
+def _projected(ends, durations: NDArray, u_max: float):
+    """The durations moved onto the end and entry conditions and polished, or None.
 
     For a refinement whose limited-memory IPOPT stalls short of its dual
     tolerance, though its objective has settled (a flat direction of the
-    structure): Gauss–Newton steps of least norm on the equality constraints,
-    kept if they meet them to :data:`PROJECTION_TOLERANCE` with non-negative
-    durations and the singular rates within ±u_max. The multipliers are the least-squares
-    solution of the stationarity condition 1 + Jᵀν = 0 (no active bound).
+    structure). ``ends(d) -> (values, Jacobian, singular rates)`` of the
+    equality constraints. Gauss–Newton steps of least norm put the durations
+    on the constraints (to :data:`PROJECTION_TOLERANCE`); then Newton steps in
+    the constraints' null space, with the reduced Hessian of the Lagrangian by
+    differences of its exact gradient, drive the reduced gradient of T to
+    zero, each followed by the projection again. Kept only with non-negative
+    durations, the singular rates within ±u_max and T no larger than the
+    first projection's. The multipliers solve 1 + Jᵀν = 0 by least squares (no
+    active bound).
     """
+    d = _onto(ends, durations)
+    if d is None:
+        return None
+    best = d
+    for _ in range(4):
+        _, jacobian, _ = (np.asarray(v) for v in ends(d))
+        multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
+        gradient = 1.0 + jacobian.T @ multipliers
+        basis = null_space(jacobian)
+        if not basis.size or np.max(np.abs(gradient)) <= 1e-13:
+            break
+        h = 1e-7
+        columns = []
+        for z in basis.T:
+            _, shifted, _ = (np.asarray(v) for v in ends(d + h * z))
+            columns.append(basis.T @ (shifted.T - jacobian.T) @ multipliers / h)
+        reduced = np.array(columns).T
+        reduced = 0.5 * (reduced + reduced.T)
+        try:
+            step = -basis @ np.linalg.solve(reduced, basis.T @ gradient)
+        except np.linalg.LinAlgError:
+            break
+        moved = _onto(ends, d + step)
+        if moved is None or np.any(moved < 0.0) or moved.sum() > best.sum():
+            break
+        d = best = moved
+    _, jacobian, rates = (np.asarray(v) for v in ends(best))
+    if np.any(best < 0.0) or not _within(rates.ravel(), u_max):
+        return None
+    return best, np.linalg.lstsq(jacobian.T, -np.ones(best.size), rcond=None)[0]
+
+
+def _onto(ends, durations: NDArray):
+    """Gauss–Newton steps of least norm onto ``ends(d)[0] = 0``, or None if they stall."""
     d, best = durations.copy(), None
     for _ in range(8):
-        values, jacobian = (np.asarray(v).copy() for v in ends(d))
-        values = values.ravel()
-        miss = float(np.max(np.abs(values[:n_equal])))
+        values, jacobian, _ = (np.asarray(v).copy() for v in ends(d))
+        miss = float(np.max(np.abs(values)))
         if best is not None and miss >= best[0]:
             break  # no longer converging (a vanishing arc makes the Jacobian singular)
-        best = (miss, d, values, jacobian)
+        best = (miss, d)
         if miss <= PROJECTION_TOLERANCE:
             break
-        d = d + np.linalg.lstsq(jacobian, -values[:n_equal], rcond=None)[0]
-    miss, d, values, jacobian = best
-    rates = values[n_equal:]
-    if (miss > PROJECTION_TOLERANCE or np.any(d < 0.0)
-            or (rates.size and np.max(np.abs(rates)) > u_max * (1 + 1e-12))):
-        return None
-    multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
-    return d, multipliers
+        d = d + np.linalg.lstsq(jacobian, -values.ravel(), rcond=None)[0]
+    return best[1] if best[0] <= PROJECTION_TOLERANCE else None
 
 
 def refine_piecewise(body: Body, x0, target, structure, transcription: Transcription, *,
