@@ -321,8 +321,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     slower = None  # the best motion that lands but is slower than its transcription
     for attempt in range(2):
         # Attempt 2 reads the structure off a grid twice as fine, for arcs
-        # the first one blurred.
-        # Its intervals (<= 0.02 s) are short enough for one RK4 step each.
+        # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
         transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
                                    intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
         structure = detect_structure(transcription, u_max)

@@ -54,20 +54,16 @@ def _joint_runs(values: NDArray, edges: NDArray, u_max: float, tolerance: float)
         before = runs[index - 1][0] if index > 0 else None
         after = runs[index + 1][0] if index + 1 < len(runs) else None
         t0, t1 = edges[first], edges[last]
+        mean = _mean(values, edges, first, last)
+        u_b = u_max if before == "+" else -u_max
         if before in ("+", "-") and after in ("+", "-") and before != after:
-            u_b = u_max if before == "+" else -u_max
-            u_a = -u_b
-            mean = _mean(values, edges, first, last)
-            switch = t0 + (t1 - t0) * (mean - u_a) / (u_b - u_a)
+            switch = t0 + (t1 - t0) * (mean + u_b) / (2.0 * u_b)
             arcs[-1][2] = switch
             arcs.append([after, switch, t1])
-        elif before in ("+", "-") and before == after and (
-                abs(_mean(values, edges, first, last) - (u_max if before == "+" else -u_max))
-                > BLIP * u_max):
+        elif before in ("+", "-") and before == after and abs(mean - u_b) > BLIP * u_max:
             # A deep dip between equal bang values: a short arc of the other
             # sign (two switches inside the run), centred, as long as the dip.
-            u_b = u_max if before == "+" else -u_max
-            width = (t1 - t0) * (u_b - _mean(values, edges, first, last)) / (2.0 * u_b)
+            width = (t1 - t0) * (u_b - mean) / (2.0 * u_b)
             middle = 0.5 * (t0 + t1)
             arcs[-1][2] = middle - 0.5 * width
             arcs.append(["-" if before == "+" else "+", middle - 0.5 * width, middle + 0.5 * width])
