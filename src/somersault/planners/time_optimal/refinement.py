@@ -125,11 +125,11 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
         status = solver.stats()["return_status"]
         found = np.asarray(solution["x"]).ravel()
         multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
-        ends = ca.Function("ends", [durations],
-                           [equalities, ca.jacobian(equalities, durations), rates])
         if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
             projected = None
             if status == "Maximum_Iterations_Exceeded":
+                ends = ca.Function("ends", [durations],
+                                   [equalities, ca.jacobian(equalities, durations), rates])
                 projected = _projected(ends, found, u_max)
             if projected is None:
                 raise OptimizationError(f"the switching-time refinement (singular-arc law) did "
@@ -138,7 +138,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
             found, multipliers = projected
             status = (f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions, "
                       f"Newton in their null space")
-        if bounded or _within(np.asarray(ends(found)[2]).ravel(), u_max):
+        if bounded or not rates.numel() or _within(
+                np.asarray(ca.Function("rates", [durations], [rates])(found)).ravel(), u_max):
             break
         guess = found
     return Refined(durations=found, kinds=kinds, status=status,
