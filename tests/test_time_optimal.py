@@ -253,6 +253,23 @@ def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
     assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
 
 
+def test_a_long_motion_gets_a_finer_basin_search(nam2003):
+    """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s pick a basin 8 % slower.
+
+    The second multi-start, on intervals of at most COARSE_INTERVAL, finds the
+    motion that the 24-interval search (the old default) finds.
+    """
+    from somersault.planners.time_optimal import COARSE_INTERVAL
+
+    x0, target = (1.5, -1.5, 0.0), (-1.5, 1.5, -1.0)
+    fastest = plan(nam2003, x0, target, u_max=1.5, momentum=0.0, method="time-optimal")
+    assert fastest.coarse_transcription.intervals >= fastest.T / COARSE_INTERVAL
+    on_24 = plan(nam2003, x0, target, u_max=1.5, momentum=0.0, method="time-optimal",
+                 intervals=24)
+    assert fastest.T == pytest.approx(on_24.T, rel=1e-9)
+    assert np.max(np.abs(simulate(nam2003, x0, fastest, momentum=0.0).final_error)) <= 1e-7
+
+
 def test_plan_command_with_time_optimal_json(capsys):
     assert main(["plan", "--method", "time-optimal", *PAPER_ARGS, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -101,6 +101,9 @@ off the grid misses an arc."""
 FINE_INTERVAL = 0.02
 """s: the longest interval of the transcription whose structure is refined."""
 
+COARSE_INTERVAL = 0.2
+"""s: the longest interval of the multi-start transcription that picks the basin."""
+
 
 @dataclass(frozen=True)
 class TimeOptimalPlan(Motion):
@@ -270,7 +273,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     ----------
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
-        local optimum (default 8; 4 to 2000).
+        local optimum (default 8; 4 to 2000). A motion longer than
+        ``intervals`` × :data:`COARSE_INTERVAL` gets a second multi-start on
+        intervals of at most that, and the faster answer is kept.
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
@@ -314,6 +319,19 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     if best is None:
         raise OptimizationError("; ".join(failures))
     turns, coarse, shifted = best
+    if coarse.T > COARSE_INTERVAL * coarse.intervals:
+        # A long motion: its few coarse intervals may be too long to tell the
+        # basins apart, so the multi-start runs again on intervals of at most
+        # COARSE_INTERVAL, and the faster of the two answers is kept (neither
+        # grid is always right: a finer multi-start can also land in a worse
+        # basin).
+        try:
+            again = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
+                               intervals=min(2000, math.ceil(coarse.T / COARSE_INTERVAL)),
+                               seed=seed, tolerance=1e-6, substeps=2)
+            coarse = min(coarse, again, key=lambda transcription: transcription.T)
+        except OptimizationError:
+            pass  # keep the coarser answer
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
     fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
