@@ -254,10 +254,11 @@ def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
 
 
 def test_a_long_motion_gets_a_finer_basin_search(nam2003):
-    """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s pick a basin 8 % slower.
+    """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s alone pick a basin 8 % slower.
 
-    The second multi-start, on intervals of at most COARSE_INTERVAL, finds the
-    motion that the 24-interval search (the old default) finds.
+    The further multi-starts (24 intervals, and intervals of at most
+    COARSE_INTERVAL) find the motion that the 24-interval search (the old
+    default) finds.
     """
     from somersault.planners.time_optimal import COARSE_INTERVAL
 

@@ -274,8 +274,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
         local optimum (default 8; 4 to 2000). A motion longer than
-        ``intervals`` × :data:`COARSE_INTERVAL` gets a second multi-start on
-        intervals of at most that, and the faster answer is kept.
+        ``intervals`` × :data:`COARSE_INTERVAL` gets two more multi-starts, on
+        three times as many intervals and on intervals of at most
+        :data:`COARSE_INTERVAL`, and the fastest answer is kept.
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
@@ -320,18 +321,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         raise OptimizationError("; ".join(failures))
     turns, coarse, shifted = best
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
-        # A long motion: its few coarse intervals may be too long to tell the
-        # basins apart, so the multi-start runs again on intervals of at most
-        # COARSE_INTERVAL, and the faster of the two answers is kept (neither
-        # grid is always right: a finer multi-start can also land in a worse
-        # basin).
-        try:
-            again = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                               intervals=min(2000, math.ceil(coarse.T / COARSE_INTERVAL)),
-                               seed=seed, tolerance=1e-6, substeps=2)
-            coarse = min(coarse, again, key=lambda transcription: transcription.T)
-        except OptimizationError:
-            pass  # keep the coarser answer
+        coarse = _long_motion_basin(body, x0, shifted, coarse, u_max, momentum, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
     fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
@@ -367,6 +357,37 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
+
+
+def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, seed):
+    """The basin of a motion too long for its few coarse intervals to tell apart.
+
+    The multi-start runs again on three times as many intervals and on
+    intervals of at most :data:`COARSE_INTERVAL`. No one grid is always right
+    (a finer multi-start can land in a worse basin too), and a coarser grid's
+    T is the more inflated, so each answer is carried onto the finest of the
+    grids (warm-started) and the fastest there is kept.
+    """
+    answers = [coarse]
+    for finer in sorted({3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL)}):
+        try:
+            answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                      intervals=min(2000, finer), seed=seed, tolerance=1e-6,
+                                      substeps=2))
+        except OptimizationError:
+            pass  # the other grids' answers remain
+    finest = max(answer.intervals for answer in answers)
+    common = []
+    for answer in answers:
+        if answer.intervals < finest:
+            try:
+                answer = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                    intervals=finest, warm_start=answer, tolerance=1e-6,
+                                    substeps=2)
+            except OptimizationError:
+                continue
+        common.append(answer)
+    return min(common or answers, key=lambda answer: answer.T)
 
 
 def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):
