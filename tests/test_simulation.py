@@ -78,6 +78,13 @@ def test_a_law_with_the_wrong_output_shape_is_refused(nam2003):
         simulate(nam2003, (0, 0, 0), lambda t, x: (1.0, 2.0, 3.0), (0, 1), momentum=70.0)
 
 
+@pytest.mark.parametrize("bad", [math.inf, -math.inf, math.nan])
+def test_a_law_with_non_finite_rates_is_refused(nam2003, bad):
+    with pytest.raises(InvalidInputError, match="must return finite joint rates") as info:
+        simulate(nam2003, (0, 0, 0), lambda t, x: (bad, 0.0), (0, 1), momentum=70.0)
+    assert info.value.field == "control"
+
+
 def test_body_must_be_a_body():
     with pytest.raises(InvalidInputError, match="body"):
         simulate("nam2003", (0, 0, 0), lambda t, x: (0, 0), (0, 1), momentum=1.0)

@@ -212,19 +212,26 @@ def test_a_dip_between_equal_bang_values(dip, short_arc):
 
 
 def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003, monkeypatch):
-    """IPOPT stopped after 10 iterations: Gauss–Newton lands the same motion."""
+    """IPOPT stopped after 10 iterations: projected and polished, the same T as converged.
+
+    The baseline runs IPOPT to convergence (1000 iterations allowed). Without
+    the Newton polish the projection alone misses T by ~1e-10 (relative); the
+    durations may differ, as this structure is nearly flat along one of them.
+    """
     from somersault.planners.time_optimal import refinement
 
     x0 = (0.30473822317597543, -0.5309795966603521, 0.0)
     target = (-0.06505244777485797, 0.4741861932592554, 7.386065648651293)
+    monkeypatch.setattr(refinement, "MAX_ITERATIONS", 1000)
     converged = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, method="time-optimal")
+    assert "Gauss-Newton" not in converged.refinement_status
     monkeypatch.setattr(refinement, "MAX_ITERATIONS", 10)
     stopped = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, method="time-optimal")
     assert "Gauss-Newton" in stopped.refinement_status
     assert stopped.singular_arcs == "law"
     assert np.max(np.abs(simulate(nam2003, x0, stopped, momentum=70.0).final_error)) <= 1e-7
-    assert stopped.T == pytest.approx(converged.T, rel=1e-6)
-    assert stopped.T <= stopped.transcription.T * (1 + 1e-6)
+    assert stopped.T == pytest.approx(converged.T, rel=1e-12)
+    assert stopped.pontryagin.holds and stopped.pontryagin.hamiltonian <= 1e-8
 
 
 def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
@@ -257,8 +264,8 @@ def test_a_long_motion_gets_a_finer_basin_search(nam2003):
     """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s alone pick a basin 8 % slower.
 
     The further multi-starts (24 intervals, and intervals of at most
-    COARSE_INTERVAL) find the motion that the 24-interval search (the old
-    default) finds.
+    COARSE_INTERVAL) find the same motion as a search that starts from 24
+    intervals (and takes the same long-motion path).
     """
     from somersault.planners.time_optimal import COARSE_INTERVAL
 

@@ -8,6 +8,7 @@ feedback law ``u(t, x)``) and the model, and reports where the body ends up.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -139,7 +140,11 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
         last = index == len(segments) - 1
 
         def f(t: float, x: NDArray, law: Callable = law) -> NDArray:
-            return model(x, _input(law, t, x))
+            rates = _input(law, t, x)
+            try:
+                return model(x, rates)
+            except ValueError as error:  # math.cos of an infinite angle
+                raise SimulationError(f"the state became infinite at t = {t} s: {x}") from error
 
         local_eval = None
         if t_eval_array is not None:
@@ -177,6 +182,9 @@ def _input(law: Callable, t: float, x: NDArray) -> NDArray:
     u = np.asarray(law(t, x), dtype=float)
     if u.shape != (2,):
         raise InvalidInputError("control", law, f"must return 2 joint rates, returned shape {u.shape}")
+    if not (math.isfinite(u[0]) and math.isfinite(u[1])):
+        raise InvalidInputError("control", law, f"must return finite joint rates, returned "
+                                f"{u.tolist()} at t = {t} s")
     return u
 
 

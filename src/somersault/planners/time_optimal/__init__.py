@@ -35,11 +35,11 @@ The method, in three steps:
    and θ is the composite Gauss–Legendre rule of the two-switch planner; on
    singular arcs RK4 with steps of at most 5 ms follows the singular-arc law,
    starting on its curve g = 0), solved with IPOPT (limited-memory). If IPOPT
-   runs out of iterations with its objective settled short of its dual
-   tolerance, its last iterate is projected onto the end conditions by
-   Gauss–Newton and polished by Newton steps in their null space (and the
-   status says so). The returned control is exactly
-   piecewise constant, or follows the singular law.
+   runs out of iterations, its last iterate is projected onto the end
+   conditions by Gauss–Newton and polished by Newton steps in their null
+   space, and kept only if it then meets the end conditions, the rate bounds
+   and stationarity (reduced gradient <= 1e-8); the status says so. The
+   returned control is exactly piecewise constant, or follows the singular law.
 
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
 and by an independent :func:`~somersault.simulate`; a motion that does not
@@ -274,9 +274,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
         local optimum (default 8; 4 to 2000). A motion longer than
-        ``intervals`` × :data:`COARSE_INTERVAL` gets two more multi-starts, on
-        three times as many intervals and on intervals of at most
-        :data:`COARSE_INTERVAL`, and the fastest answer is kept.
+        ``intervals`` × :data:`COARSE_INTERVAL` gets up to two more
+        multi-starts, on three times as many intervals and on intervals of at
+        most :data:`COARSE_INTERVAL` (at most 2000), and the fastest answer on
+        the finest of these grids is kept.
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
@@ -363,31 +364,30 @@ def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, see
     """The basin of a motion too long for its few coarse intervals to tell apart.
 
     The multi-start runs again on three times as many intervals and on
-    intervals of at most :data:`COARSE_INTERVAL`. No one grid is always right
-    (a finer multi-start can land in a worse basin too), and a coarser grid's
-    T is the more inflated, so each answer is carried onto the finest of the
-    grids (warm-started) and the fastest there is kept.
+    intervals of at most :data:`COARSE_INTERVAL` (each at most 2000). No one
+    grid is always right (a finer multi-start can land in a worse basin too),
+    and a coarser grid's T is the more inflated, so each answer is carried
+    onto the finest of the grids (warm-started) and the fastest there is kept.
     """
     answers = [coarse]
-    for finer in sorted({3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL)}):
+    grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
+    for finer in sorted(n for n in grids if n > intervals):
         try:
             answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                      intervals=min(2000, finer), seed=seed, tolerance=1e-6,
-                                      substeps=2))
+                                      intervals=finer, seed=seed, tolerance=1e-6, substeps=2))
         except OptimizationError:
             pass  # the other grids' answers remain
     finest = max(answer.intervals for answer in answers)
-    common = []
+    common = [answer for answer in answers if answer.intervals == finest]  # never empty
     for answer in answers:
         if answer.intervals < finest:
             try:
-                answer = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                    intervals=finest, warm_start=answer, tolerance=1e-6,
-                                    substeps=2)
+                common.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                         intervals=finest, warm_start=answer, tolerance=1e-6,
+                                         substeps=2))
             except OptimizationError:
-                continue
-        common.append(answer)
-    return min(common or answers, key=lambda answer: answer.T)
+                pass  # that basin does not carry over
+    return min(common, key=lambda answer: answer.T)
 
 
 def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):

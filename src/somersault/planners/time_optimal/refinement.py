@@ -31,6 +31,9 @@ MAX_ITERATIONS = 100
 PROJECTION_TOLERANCE = 1e-11
 """rad: how closely a projected refinement meets its end and entry conditions."""
 
+STATIONARITY_TOLERANCE = 1e-8
+"""The largest reduced gradient of T (per arc, of 1) a projected refinement may keep."""
+
 
 PIECE = 0.01
 """s: the longest interval of the structured transcription."""
@@ -126,15 +129,22 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
         found = np.asarray(solution["x"]).ravel()
         multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
         if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+            # A stalled solve is projected; if that fails too (the iterate is
+            # far from the constraints, or the projection breaks the rate
+            # bound), the structure is most likely wrong and the caller's
+            # structured transcription takes over (no bounded retry: on the
+            # one benchmark case where it arises it found the same answer
+            # more slowly).
+            why = ""
             projected = None
             if status == "Maximum_Iterations_Exceeded":
                 ends = ca.Function("ends", [durations],
                                    [equalities, ca.jacobian(equalities, durations), rates])
-                projected = _projected(ends, found, u_max)
+                projected, why = _projected(ends, found, u_max)
             if projected is None:
                 raise OptimizationError(f"the switching-time refinement (singular-arc law) did "
                                         f"not converge: IPOPT status {status!r} for the "
-                                        f"structure {structure_text(kinds)}")
+                                        f"structure {structure_text(kinds)}{why}")
             found, multipliers = projected
             status = (f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions, "
                       f"Newton in their null space")
@@ -154,35 +164,37 @@ def _within(rates: NDArray, u_max: float) -> bool:
 
 
 def _projected(ends, durations: NDArray, u_max: float):
-    """The durations moved onto the end and entry conditions and polished, or None.
+    """The durations moved onto the end and entry conditions and polished.
 
     For a refinement whose limited-memory IPOPT stalls short of its dual
-    tolerance, though its objective has settled (a flat direction of the
-    structure). ``ends(d) -> (values, Jacobian, singular rates)`` of the
+    tolerance. ``ends(d) -> (values, Jacobian, singular rates)`` of the
     equality constraints. Gauss–Newton steps of least norm put the durations
     on the constraints (to :data:`PROJECTION_TOLERANCE`); then Newton steps in
     the constraints' null space, with the reduced Hessian of the Lagrangian by
     differences of its exact gradient, drive the reduced gradient of T to
-    zero, each followed by the projection again. Kept only with non-negative
-    durations, the singular rates within ±u_max and T no larger than the
-    first projection's. The multipliers solve 1 + Jᵀν = 0 by least squares (no
-    active bound).
+    zero, each step halved until, projected again, it keeps the durations
+    non-negative and does not lengthen T. Kept only if the reduced gradient
+    ``max |1 + Jᵀν|`` ends below :data:`STATIONARITY_TOLERANCE`, with the
+    singular rates within ±u_max. The multipliers solve 1 + Jᵀν = 0 by least
+    squares (no active bound).
+
+    Returns
+    -------
+    ((durations, multipliers) or None, str)
+        The answer, or None and the reason (for the error message).
     """
     d = _onto(ends, durations)
     if d is None:
-        return None
-    best = d
-    for _ in range(4):
-        _, jacobian, _ = (np.asarray(v) for v in ends(d))
-        multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
-        gradient = 1.0 + jacobian.T @ multipliers
+        return None, ": its last iterate cannot be projected onto the end conditions"
+    for _ in range(6):
+        gradient, multipliers, jacobian = _reduced_gradient(ends, d)
         basis = null_space(jacobian)
         if not basis.size or np.max(np.abs(gradient)) <= 1e-13:
             break
         h = 1e-7
         columns = []
         for z in basis.T:
-            _, shifted, _ = (np.asarray(v) for v in ends(d + h * z))
+            _, shifted, _ = _finite(ends(d + h * z))
             columns.append(basis.T @ (shifted.T - jacobian.T) @ multipliers / h)
         reduced = np.array(columns).T
         reduced = 0.5 * (reduced + reduced.T)
@@ -190,21 +202,47 @@ def _projected(ends, durations: NDArray, u_max: float):
             step = -basis @ np.linalg.solve(reduced, basis.T @ gradient)
         except np.linalg.LinAlgError:
             break
-        moved = _onto(ends, d + step)
-        if moved is None or np.any(moved < 0.0) or moved.sum() > best.sum():
+        for _ in range(8):  # halve the step until it is admissible
+            moved = _onto(ends, d + step)
+            if moved is not None and np.all(moved >= 0.0) and moved.sum() <= d.sum():
+                break
+            step = 0.5 * step
+        else:
             break
-        d = best = moved
-    _, jacobian, rates = (np.asarray(v) for v in ends(best))
-    if np.any(best < 0.0) or not _within(rates.ravel(), u_max):
-        return None
-    return best, np.linalg.lstsq(jacobian.T, -np.ones(best.size), rcond=None)[0]
+        d = moved
+    gradient, multipliers, _ = _reduced_gradient(ends, d)
+    _, _, rates = _finite(ends(d))
+    if np.any(d < 0.0):
+        return None, ": its projection has a negative duration"
+    if not _within(rates.ravel(), u_max):
+        return None, ": its projection breaks the rate bound of a singular arc"
+    if np.max(np.abs(gradient)) > STATIONARITY_TOLERANCE:
+        return None, (f": its projection is not stationary (reduced gradient "
+                      f"{np.max(np.abs(gradient)):.1e})")
+    return (d, multipliers), ""
+
+
+def _reduced_gradient(ends, d: NDArray):
+    """(1 + Jᵀν, ν, J) at ``d``, with ν the least-squares multipliers."""
+    _, jacobian, _ = _finite(ends(d))
+    multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
+    return 1.0 + jacobian.T @ multipliers, multipliers, jacobian
+
+
+def _finite(outputs):
+    """``ends``'s outputs as arrays; OptimizationError if any is not finite."""
+    arrays = tuple(np.asarray(v).copy() for v in outputs)
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise OptimizationError("the switching-time refinement's end conditions are not "
+                                "finite at its last iterate")
+    return arrays
 
 
 def _onto(ends, durations: NDArray):
     """Gauss–Newton steps of least norm onto ``ends(d)[0] = 0``, or None if they stall."""
     d, best = durations.copy(), None
     for _ in range(8):
-        values, jacobian, _ = (np.asarray(v).copy() for v in ends(d))
+        values, jacobian, _ = _finite(ends(d))
         miss = float(np.max(np.abs(values)))
         if best is not None and miss >= best[0]:
             break  # no longer converging (a vanishing arc makes the Jacobian singular)
