@@ -114,7 +114,8 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     InvalidInputError
         Bad ``x0``, ``t_span``, tolerances or target, a ``t_span`` outside a
         plan, ``t_eval`` times that are not finite or lie outside ``t_span``,
-        or ``breakpoints`` that are not a sequence of finite times.
+        ``breakpoints`` that are not a sequence of finite times, or a control
+        that returns anything but two finite joint rates.
     SimulationError
         The solver failed.
     """
