@@ -104,6 +104,12 @@ FINE_INTERVAL = 0.02
 COARSE_INTERVAL = 0.2
 """s: the longest interval of the multi-start transcription that picks the basin."""
 
+BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
+"""Settings of every transcription that picks the basin (not the fine one).
+
+It only has to pick the basin, so a loose tolerance will do; its intervals
+are long (~0.1 s), so two RK4 steps each."""
+
 
 @dataclass(frozen=True)
 class TimeOptimalPlan(Motion):
@@ -308,11 +314,8 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         if shifted == tuple(x0):  # a whole number of turns away: already there
             return dataclasses.replace(_at_target(body, x0, momentum, u_max), turns=turns)
         try:
-            # The coarse grid only has to pick the basin: a loose tolerance will do,
-            # but on its long intervals (~0.1 s) it takes two RK4 steps.
             transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                                       intervals=intervals, seed=seed, tolerance=1e-6,
-                                       substeps=2)
+                                       intervals=intervals, seed=seed, **BASIN_SEARCH)
         except OptimizationError as error:
             failures.append(str(error))
             continue
@@ -374,7 +377,7 @@ def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, see
     for finer in sorted(n for n in grids if n > intervals):
         try:
             answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                      intervals=finer, seed=seed, tolerance=1e-6, substeps=2))
+                                      intervals=finer, seed=seed, **BASIN_SEARCH))
         except OptimizationError:
             pass  # the other grids' answers remain
     finest = max(answer.intervals for answer in answers)
@@ -383,8 +386,7 @@ def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, see
         if answer.intervals < finest:
             try:
                 common.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                         intervals=finest, warm_start=answer, tolerance=1e-6,
-                                         substeps=2))
+                                         intervals=finest, warm_start=answer, **BASIN_SEARCH))
             except OptimizationError:
                 pass  # that basin does not carry over
     return min(common, key=lambda answer: answer.T)

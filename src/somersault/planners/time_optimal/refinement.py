@@ -186,8 +186,9 @@ def _projected(ends, durations: NDArray, u_max: float):
     d = _onto(ends, durations)
     if d is None:
         return None, ": its last iterate cannot be projected onto the end conditions"
+    at_d = _reduced_gradient(ends, d)
     for _ in range(6):
-        gradient, multipliers, jacobian = _reduced_gradient(ends, d)
+        gradient, multipliers, jacobian, _ = at_d
         basis = null_space(jacobian)
         if not basis.size or np.max(np.abs(gradient)) <= 1e-13:
             break
@@ -210,8 +211,8 @@ def _projected(ends, durations: NDArray, u_max: float):
         else:
             break
         d = moved
-    gradient, multipliers, _ = _reduced_gradient(ends, d)
-    _, _, rates = _finite(ends(d))
+        at_d = _reduced_gradient(ends, d)
+    gradient, multipliers, _, rates = at_d
     if np.any(d < 0.0):
         return None, ": its projection has a negative duration"
     if not _within(rates.ravel(), u_max):
@@ -223,10 +224,10 @@ def _projected(ends, durations: NDArray, u_max: float):
 
 
 def _reduced_gradient(ends, d: NDArray):
-    """(1 + Jᵀν, ν, J) at ``d``, with ν the least-squares multipliers."""
-    _, jacobian, _ = _finite(ends(d))
+    """(1 + Jᵀν, ν, J, singular rates) at ``d``, with ν the least-squares multipliers."""
+    _, jacobian, rates = _finite(ends(d))
     multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
-    return 1.0 + jacobian.T @ multipliers, multipliers, jacobian
+    return 1.0 + jacobian.T @ multipliers, multipliers, jacobian, rates
 
 
 def _finite(outputs):
