@@ -211,6 +211,26 @@ def test_a_dip_between_equal_bang_values(dip, short_arc):
     assert sum(d for _, d in structure) == pytest.approx(T)
 
 
+def test_each_interval_of_the_structured_transcription_follows_its_own_arc_only():
+    """The step of each interval is its arc's duration over the arc's steps, and nothing else.
+
+    A product with a dense K x N matrix gave the same values but coupled every
+    interval to every duration (a 15 s motion with 102 arcs then ran for more
+    than ten minutes); the Jacobian must have one entry per interval.
+    """
+    import casadi as ca
+
+    from somersault.planners.time_optimal.refinement import interval_steps
+
+    durations = ca.MX.sym("durations", 3)
+    steps = interval_steps(durations, [2, 3, 1], 2)
+    assert ca.jacobian(steps, durations).nnz() == 6
+    values = np.asarray(ca.Function("steps", [durations], [steps])([0.2, 0.6, 0.1])).ravel()
+    np.testing.assert_allclose(values, [0.05, 0.05, 0.1, 0.1, 0.1, 0.05], rtol=1e-15)
+    single = interval_steps(ca.MX.sym("duration", 1), [3], 2)  # one arc: still a row
+    assert single.shape == (1, 3)
+
+
 def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003, monkeypatch):
     """IPOPT stopped after 10 iterations: projected and polished, the same T as converged.
 

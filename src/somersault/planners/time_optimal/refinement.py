@@ -270,8 +270,6 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     counts = [max(2, math.ceil(duration / PIECE)) for _, duration in structure]
     N, K, substeps = sum(counts), len(kinds), 2
     owner = np.repeat(np.arange(K), counts)
-    spread = np.zeros((K, N))
-    spread[owner, np.arange(N)] = 1.0 / (np.array(counts)[owner] * substeps)
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
     h = ca.SX.sym("h")
@@ -286,7 +284,7 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     X = ca.MX.sym("X", 3, N + 1)
     U = ca.MX.sym("U", 2, N)
     durations = ca.MX.sym("durations", K)
-    following = step.map(N)(X[:, :-1], U, ca.mtimes(durations.T, ca.DM(spread)))
+    following = step.map(N)(X[:, :-1], U, interval_steps(durations, counts, substeps))
     constraints = ca.vertcat(X[:, 0] - ca.DM(np.asarray(x0, float)),
                              ca.vec(X[:, 1:] - following),
                              X[:, -1] - ca.DM(np.asarray(target, float)))
@@ -333,6 +331,21 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     return Refined(durations=w[-K:], kinds=kinds, status=status,
                     terminal_multipliers=multipliers[-3:], entry_multipliers=np.zeros(0),
                     solve_time=elapsed, singular="piecewise", controls=tuple(controls))
+
+
+def interval_steps(durations, counts, substeps: int):
+    """The RK4 step of each interval of the structured transcription, shape (1, N).
+
+    ``durations`` (K,) CasADi symbols; arc k has ``counts[k]`` equal intervals
+    of ``substeps`` steps each. Each step depends on its own arc's duration
+    only (an index, not a product with a K x N matrix, which would couple every
+    interval to every duration: a dense Jacobian and Hessian, and minutes of
+    IPOPT for a structure of a hundred arcs).
+    """
+    ca = casadi_module()
+    owner = np.repeat(np.arange(len(counts)), counts)
+    each = ca.reshape(durations[owner.tolist()], 1, owner.size)  # (1, N) even for one arc
+    return each * ca.DM(1.0 / (np.asarray(counts)[owner] * substeps)).T
 
 
 def arc_law(model, arc_kinds, u_max):
