@@ -211,6 +211,18 @@ def test_a_dip_between_equal_bang_values(dip, short_arc):
     assert sum(d for _, d in structure) == pytest.approx(T)
 
 
+def test_a_long_structure_is_shortened_in_messages():
+    from somersault.planners.time_optimal.structure import structure_text
+
+    short = [("+", "-"), ("S", "+")]
+    assert structure_text(short) == "(+,-) | (S,+)"
+    long = [("+", "-"), ("-", "-")] * 50 + [("0", "0")]
+    text = structure_text(long)
+    assert text.startswith("(+,-) | (-,-) | (+,-) | (-,-) | (+,-) | (-,-) | ... 89 more ... | ")
+    assert text.endswith("| (-,-) | (+,-) | (-,-) | (+,-) | (-,-) | (0,0)")
+    assert structure_text(long[:12]).count("|") == 11  # up to 12 arcs: all of them
+
+
 def test_each_interval_of_the_structured_transcription_follows_its_own_arc_only():
     """The step of each interval is its arc's duration over the arc's steps, and nothing else.
 

@@ -155,11 +155,14 @@ def _without_singular_fragments(structure, shortest: float):
         structure = merged(structure)
 
 
-# -- step 3: the refinement ------------------------------------------------------------
+def structure_text(kinds, *, shown: int = 12) -> str:
+    """Arcs' kinds as text for messages, ``(+,-) | (S,+) | ...``.
 
-
-def structure_text(kinds) -> str:
-    return " | ".join(f"({a},{b})" for a, b in kinds)
-
-
-# -- the plan -------------------------------------------------------------------------
+    A structure of more than ``shown`` arcs shows its first and last
+    ``shown // 2`` with the count of those left out between them.
+    """
+    texts = [f"({a},{b})" for a, b in kinds]
+    if len(texts) > shown:
+        half = shown // 2
+        texts = texts[:half] + [f"... {len(texts) - 2 * half} more ..."] + texts[-half:]
+    return " | ".join(texts)
