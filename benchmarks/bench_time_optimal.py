@@ -110,6 +110,10 @@ def main() -> None:
     print(f"speed-up over the reference (2 RK4 steps): median "
           f"{statistics.median(speedups_2):.1f}, range {min(speedups_2):.1f} .. "
           f"{max(speedups_2):.1f}")
+    for label, values in (("1 RK4 step", speedups), ("2 RK4 steps", speedups_2)):
+        print(f"cases at least 10 x faster than the reference ({label}): "
+              f"{sum(v >= 10.0 for v in values)} of {len(values)}")
+    print(f"cases above 1 s: {sum(r[3] > 1.0 for r in rows)} of {len(rows)}")
     print(f"the two references' T agree to {max(steps_disagree):.1e} (relative)")
 
 
