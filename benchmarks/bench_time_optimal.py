@@ -7,7 +7,8 @@ momenta of both signs and speed bounds):
 * the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
   transcription on 8 intervals (two RK4 steps each), a warm-started one on >= 120 (one RK4
   step each), the exact refinement and the simulation check; the Pontryagin check, computed
-  when first asked for, is not included);
+  when first asked for, is not included); the basin search's NLP serves every body and is
+  built once, in the first case (the paper example), which pays for it;
 * the reference: a direct transcription on 400 intervals from the same seven initial
   guesses, its T and its solve time, measured in the same run; with one RK4 step per
   interval (as accurate as two there, and a third faster: the strict baseline) and with two

@@ -243,6 +243,53 @@ def test_each_interval_of_the_structured_transcription_follows_its_own_arc_only(
     assert single.shape == (1, 3)
 
 
+def test_gamma_coefficients_reproduce_eq_2(nam2003):
+    """The 13 numbers with which one CasADi function serves every body give eq. (2)."""
+    import casadi as ca
+
+    from somersault.dynamics import momentum_map
+    from somersault.planners.time_optimal._model import gamma_coefficients, gamma_expression
+
+    psi = ca.SX.sym("psi", 2)
+    q = ca.SX.sym("q", 13)
+    gammas = ca.Function("gammas", [psi, q], [gamma_expression(ca, psi, q)])
+    rng = np.random.default_rng(3)
+    other = somersault.Body(M=45.0, m1=7.0, m2=15.0, l1=0.55, l2=0.8, r=0.2, J=1.7, J1=0.1,
+                            J2=0.3)
+    for body, momentum in ((nam2003, 70.0), (other, -120.0)):
+        for psi1, psi2 in rng.uniform(-3.0, 3.0, (5, 2)):
+            value = np.asarray(gammas([psi1, psi2], gamma_coefficients(body, momentum))).ravel()
+            np.testing.assert_allclose(value, momentum_map(body, psi1, psi2, momentum),
+                                       rtol=1e-13)
+
+
+def test_one_basin_search_solver_serves_every_body(nam2003):
+    """The shared solver (γ coefficients as parameters) and a body's own agree on each body."""
+    from somersault.planners.time_optimal import transcription as module
+    from somersault.planners.time_optimal._model import gamma_coefficients
+
+    other = somersault.Body(M=45.0, m1=7.0, m2=15.0, l1=0.55, l2=0.8, r=0.2, J=1.7, J1=0.1,
+                            J2=0.3)
+    x0, target = (-0.5, 0.0, -math.pi / 2), (0.0, 0.0, 2.5 * math.pi)
+    lower, upper = module._bounds(8, 4.0)
+    shared = module._transcription_solver(8, 2, 1e-10, None)
+    times = []
+    for body in (nam2003, other):
+        q = gamma_coefficients(body, 70.0)
+        _, U, X, T = module._initial_guesses(body, x0, target, 4.0, 70.0, 8)[0]
+        w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
+        own = module._transcription_solver(8, 2, 1e-10, tuple(q[:12].tolist()))
+        answers = [float(solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0,
+                                p=np.concatenate([x0, target, p]))["x"][-1])
+                   for solver, p in ((shared, q), (own, q[12:]))]
+        assert answers[0] == pytest.approx(answers[1], rel=1e-9)
+        times.append(answers[0])
+    assert abs(times[0] - times[1]) > 1e-3  # the bodies' own answers, not one body's twice
+    first = transcribe(other, x0, target, u_max=4.0, momentum=70.0, intervals=8, guesses=1,
+                       tolerance=1e-10)  # through the API: the shared solver, same guess
+    assert first.T == pytest.approx(times[1], rel=1e-9)
+
+
 def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003, monkeypatch):
     """IPOPT stopped after 10 iterations: projected and polished, the same T as converged.
 

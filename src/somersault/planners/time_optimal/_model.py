@@ -6,11 +6,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ...body import Body
 from ...errors import require
 
-__all__ = ["casadi_module", "SymbolicModel", "symbolic_model", "arc_rate", "free_joints",
-           "arc_functions"]
+__all__ = ["casadi_module", "SymbolicModel", "symbolic_model", "gamma_coefficients",
+           "gamma_expression", "arc_rate", "free_joints", "arc_functions"]
 
 
 def casadi_module():
@@ -32,18 +35,37 @@ class SymbolicModel:
     drift_gradient: Any  # ψ -> ∇γ1, which vanishes where the body rests on a singular arc
 
 
+def gamma_coefficients(body: Body, momentum: float) -> NDArray:
+    """The body's γ of eq. (2) as 13 numbers, shape (13,).
+
+    γ1 = q12 / D, γ2 = N2 / D, γ3 = N3 / D, with D, N2 and N3 linear in the
+    basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)): D = m0 Ja + a, N2 = m0 J1 + b,
+    N3 = m0 J2 + c (ERRATA §2) with coefficients q0..q3, q4..q7, q8..q11, and
+    q12 = m0 P0. One CasADi function of these numbers serves every body.
+    """
+    k = body.coefficients
+    rows = np.array(k.matrix)  # a, b, c over the basis
+    rows[:, 0] += k.m0 * np.array([k.Ja, body.J1, body.J2])
+    return np.concatenate([rows.ravel(), [k.m0 * float(momentum)]])
+
+
+def gamma_expression(ca, psi, q):
+    """(γ1, γ2, γ3) of eq. (2) at ``psi`` from the 13 numbers or symbols ``q``.
+
+    ``q`` as from :func:`gamma_coefficients`; CasADi column vectors, ``ca``
+    the CasADi module.
+    """
+    basis = ca.vertcat(1.0, ca.cos(psi[0]), ca.cos(psi[1]), ca.cos(psi[0] - psi[1]))
+    denominator = ca.dot(q[0:4], basis)
+    return ca.vertcat(q[12] / denominator, ca.dot(q[4:8], basis) / denominator,
+                      ca.dot(q[8:12], basis) / denominator)
+
+
 @lru_cache(maxsize=32)
 def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
     ca = casadi_module()
-    k = body.coefficients
-    rows = k.matrix
     psi = ca.SX.sym("psi", 2)
-    c1, c2, c12 = ca.cos(psi[0]), ca.cos(psi[1]), ca.cos(psi[0] - psi[1])
-    # a, b, c over (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)): the rows of inertia_matrix.
-    a, b, c = (row[0] + row[1] * c1 + row[2] * c2 + row[3] * c12 for row in rows.tolist())
-    denominator = k.m0 * k.Ja + a
-    gamma = ca.vertcat(k.m0 * momentum / denominator, (k.m0 * body.J1 + b) / denominator,
-                       (k.m0 * body.J2 + c) / denominator)  # eq. (2), ERRATA §2
+    gamma = gamma_expression(ca, psi, ca.DM(gamma_coefficients(body, momentum)))
     gammas = ca.Function("gammas", [psi], [gamma])
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from ...body import Body
 from ...errors import OptimizationError, UnreachableTargetError
-from ._model import casadi_module, symbolic_model
+from ._model import casadi_module, gamma_coefficients, gamma_expression
 
 __all__ = ["Transcription", "transcribe"]
 
@@ -50,23 +50,39 @@ class Transcription:
     solve_time: float
 
 
-@lru_cache(maxsize=16)
-def _transcription_solver(body: Body, intervals: int, substeps: int, tolerance: float):
-    """The transcription NLP for a body; x0, target and P0 are its parameters.
+SHARED_STEPS = 64
+"""RK4 steps (intervals × substeps) up to which one transcription NLP serves every body.
 
-    The drift γ1 is linear in P0, so one solver serves every momentum (as the
-    bisection of a dive's least momentum needs).
+Such a grid (the basin search's, a dive's bisection's) takes the body's γ
+coefficients as parameters and is expanded into scalar expressions: built
+once per process (80 ms for 8 intervals of two steps, 190 ms for 32), it
+solves in about 0.75 of the time of a body's own NLP. On finer grids the
+coefficients are numbers built into each body's NLP (20–40 ms to build):
+symbolic, they make its evaluations 1.4 times dearer (400 intervals), and
+expanding a grid of 120 intervals takes half a second."""
+
+
+@lru_cache(maxsize=16)
+def _transcription_solver(intervals: int, substeps: int, tolerance: float,
+                          coefficients: tuple[float, ...] | None):
+    """The transcription NLP, with parameters x0, target and the drift (or all of γ).
+
+    ``coefficients`` are q0..q11 of :func:`~._model.gamma_coefficients` (the
+    body), built in; the parameters are then ``(x0, target, q12)`` with
+    q12 = m0 P0, since γ1 is linear in P0 (one solver serves every momentum,
+    as the bisection of a dive's least momentum needs). With ``None`` the
+    parameters are ``(x0, target, q)`` and one solver serves every body.
     """
     ca = casadi_module()
-    unit = symbolic_model(body, 1.0)  # γ1 for P0 = 1 kg·m²/s
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
     h = ca.SX.sym("h")
-    momentum = ca.SX.sym("P0")
+    q = ca.SX.sym("q", 13) if coefficients is None else ca.SX.sym("q12")
+    gamma_q = q if coefficients is None else ca.vertcat(ca.DM(coefficients), q)
 
     def rhs(state):
-        g = unit.gammas(state[:2])
-        return ca.vertcat(u[0], u[1], momentum * g[0] + g[1] * u[0] + g[2] * u[1])
+        g = gamma_expression(ca, state[:2], gamma_q)
+        return ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])  # eq. (3)
 
     state = x
     for _ in range(substeps):  # RK4
@@ -75,17 +91,17 @@ def _transcription_solver(body: Body, intervals: int, substeps: int, tolerance: 
         k3 = rhs(state + 0.5 * h * k2)
         k4 = rhs(state + h * k3)
         state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    step = ca.Function("step", [x, u, h, momentum], [state])
+    step = ca.Function("step", [x, u, h, q], [state])
     X = ca.MX.sym("X", 3, intervals + 1)
     U = ca.MX.sym("U", 2, intervals)
     T = ca.MX.sym("T")
-    p = ca.MX.sym("p", 7)  # x0, target, P0
+    p = ca.MX.sym("p", 6 + q.numel())
     h_all = ca.repmat(T / (intervals * substeps), 1, intervals)
-    following = step.map(intervals)(X[:, :-1], U, h_all, ca.repmat(p[6], 1, intervals))
+    following = step.map(intervals)(X[:, :-1], U, h_all, ca.repmat(p[6:], 1, intervals))
     constraints = ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
     return ca.nlpsol("transcription", "ipopt",
                      {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
-                     {"print_time": False,
+                     {"print_time": False, "expand": coefficients is None,
                       "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
                                 "tol": tolerance}})
 
@@ -171,7 +187,10 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     OptimizationError
         No run converged (the message lists each run's IPOPT status).
     """
-    solver = _transcription_solver(body, int(intervals), int(substeps), float(tolerance))
+    q = gamma_coefficients(body, momentum)
+    shared = int(intervals) * int(substeps) <= SHARED_STEPS
+    solver = _transcription_solver(int(intervals), int(substeps), float(tolerance),
+                                   None if shared else tuple(q[:12].tolist()))
     lower, upper = _bounds(int(intervals), float(u_max))
     if warm_start is not None:
         candidates = [_resampled(warm_start, intervals)]
@@ -180,7 +199,7 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     if guesses is not None:
         candidates = candidates[:guesses]
     parameters = np.concatenate([np.asarray(x0, float), np.asarray(target, float),
-                                 [float(momentum)]])
+                                 q if shared else q[12:]])
     runs, best = [], None
     start = time.perf_counter()
     for name, U, X, T in candidates:
