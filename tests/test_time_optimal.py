@@ -290,6 +290,57 @@ def test_one_basin_search_solver_serves_every_body(nam2003):
     assert first.T == pytest.approx(times[1], rel=1e-9)
 
 
+# Two dives of benchmarks/bench_time_optimal.py: (body, x0, target, u_max, P0).
+BLURRED_ENTRY = (  # 1.5 somersaults at P0 -82: a blip where a singular arc starts
+    somersault.Body(M=47.12880985557925, m1=8.189920863283842, m2=20.219328919906843,
+                    l1=0.5032632000988079, l2=0.7656309420303715, r=0.20255265600093156,
+                    J=1.4042034209399705, J1=0.10381969729919803, J2=0.3636717255962201),
+    (-0.9896422683691357, 0.5059550071955079, 2.72325435759274),
+    (0.2484214642537962, -0.2905887587659348, -6.701523603176639), 5.675614603652741,
+    -81.7978025134567)
+SHORT_BANG_ARC = (  # 2 somersaults at P0 +138: a short (-,-) arc before a singular arc
+    somersault.Body(M=57.681284835273566, m1=5.604853791895962, m2=13.173508348430893,
+                    l1=0.40112027261562283, l2=0.8735214784107854, r=0.12316916215921599,
+                    J=1.2549188177584352, J1=0.0, J2=0.33886009854634774),
+    (-0.8170087898739087, 0.08228764275297751, 1.5190916641669094),
+    (0.006217789040279975, 0.2970715013543045, 14.085462278526082), 5.44505623605663,
+    138.38303001655157)
+
+
+def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
+    """Without the blip the refinement converges, and is as fast as with it (to 1e-12)."""
+    from somersault.planners.time_optimal import refine
+
+    body, x0, target, u_max, momentum = BLURRED_ENTRY
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    assert "without the blip (+,+)" in fastest.refinement_status
+    structure = detect_structure(fastest.transcription, u_max)
+    assert len(fastest.arcs) == len(structure) - 1
+    whole = refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
+    assert fastest.T <= whole.durations.sum() * (1 + 1e-12)
+    assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
+def test_a_wanted_short_arc_is_kept():
+    """Read as a blip (on a grid taken twice as coarse), a needed arc fails the KKT test."""
+    from somersault.planners.time_optimal import refine
+    from somersault.planners.time_optimal.refinement import refine_without_blips
+
+    body, x0, target, u_max, momentum = SHORT_BANG_ARC
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    structure = detect_structure(fastest.transcription, u_max)
+    interval = fastest.transcription.T / fastest.transcription.intervals
+    assert refine_without_blips(body, x0, target, structure, interval, u_max=u_max,
+                                momentum=momentum) is None  # no blip on its own grid
+    assert refine_without_blips(body, x0, target, structure, 2 * interval, u_max=u_max,
+                                momentum=momentum) is None  # the test rejects it
+    short = [i for i, (kinds, duration) in enumerate(structure) if duration < 3 * interval]
+    assert len(short) == 1
+    without = refine(body, x0, target, [a for i, a in enumerate(structure) if i != short[0]],
+                     u_max=u_max, momentum=momentum)
+    assert without.durations.sum() > fastest.T * (1 + 1e-5)  # it was slower indeed
+
+
 def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003, monkeypatch):
     """IPOPT stopped after 10 iterations: projected and polished, the same T as converged.
 

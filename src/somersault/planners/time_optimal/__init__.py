@@ -38,8 +38,13 @@ The method, in three steps:
    runs out of iterations, its last iterate is projected onto the end
    conditions by Gauss–Newton and polished by Newton steps in their null
    space, and kept only if it then meets the end conditions, the rate bounds
-   and stationarity (reduced gradient <= 1e-8); the status says so. The
-   returned control is exactly piecewise constant, or follows the singular law.
+   and stationarity (reduced gradient <= 1e-8); the status says so. A
+   structure with one blip (a bang arc of about a grid interval beside a
+   singular arc, where the grid blurs its entry or exit) is refined without
+   it first, and that answer is kept if it is a KKT point of the whole
+   structure with the blip at zero length (:func:`refine_without_blips`).
+   The returned control is exactly piecewise constant, or follows the
+   singular law.
 
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
 and by an independent :func:`~somersault.simulate`; a motion that does not
@@ -68,7 +73,7 @@ from .._motion import Motion
 from .._registry import register
 from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
-from .refinement import build_arcs, refine, refine_piecewise, sub_arcs
+from .refinement import build_arcs, refine, refine_piecewise, refine_without_blips, sub_arcs
 from .structure import detect_structure, structure_of, structure_text
 from .transcription import Transcription, transcribe
 
@@ -81,6 +86,7 @@ __all__ = [
     "transcribe",
     "detect_structure",
     "refine",
+    "refine_without_blips",
     "refine_piecewise",
     "pontryagin_check",
 ]
@@ -415,11 +421,23 @@ def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcript
 def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):
     """Refined answers to try, best first (a generator; failures are collected).
 
-    First the exact switching-time refinement (the singular-arc law on
-    singular arcs). Then, if more are asked for, the structured transcription
-    (free arc durations, piecewise constant rates on the singular arcs), and
-    the exact refinement once more on the structure read off its answer.
+    First, for a structure with one blip (a bang arc of about a grid interval
+    beside a singular arc), the exact refinement without it, if the blip
+    proves unwanted (:func:`~.refinement.refine_without_blips`). Then the
+    exact switching-time refinement (the singular-arc law on singular arcs)
+    of the whole structure. Then, if more are asked for, the structured
+    transcription (free arc durations, piecewise constant rates on the
+    singular arcs), and the exact refinement once more on the structure read
+    off its answer.
     """
+    try:
+        without = refine_without_blips(body, x0, target, structure,
+                                       transcription.T / transcription.intervals,
+                                       u_max=u_max, momentum=momentum)
+        if without is not None:
+            yield without
+    except OptimizationError as error:
+        failures.append(f"without its blip: {error}")
     try:
         yield refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
     except OptimizationError as error:

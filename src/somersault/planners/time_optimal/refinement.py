@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -19,7 +20,8 @@ from ._model import arc_functions, arc_rate, casadi_module, free_joints, symboli
 from .structure import structure_text
 from .transcription import Transcription
 
-__all__ = ["Refined", "refine", "refine_piecewise", "sub_arcs", "build_arcs"]
+__all__ = ["Refined", "refine", "refine_without_blips", "refine_piecewise", "sub_arcs",
+           "build_arcs"]
 
 
 SUBSTEP = 5e-3
@@ -37,6 +39,12 @@ STATIONARITY_TOLERANCE = 1e-8
 
 PIECE = 0.01
 """s: the longest interval of the structured transcription."""
+
+BLIP_INTERVALS = 1.5
+"""Grid intervals: a bang arc shorter than this beside a singular arc may be spurious."""
+
+INSERTION_TOLERANCE = 1e-6
+"""How far below 0 a dropped arc's insertion derivative ∂T/∂τ may be (s/s)."""
 
 
 @dataclass(frozen=True)
@@ -70,39 +78,9 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
         IPOPT did not converge (with its status).
     """
     ca = casadi_module()
-    model = symbolic_model(body, float(momentum))
     kinds = tuple(kind for kind, _ in structure)
-    durations = ca.MX.sym("durations", len(kinds))
-    state = ca.MX(ca.DM(np.asarray(x0, float)))
-    entry, bounds_rate = [], []
-    for index, (arc_kinds, guess) in enumerate(structure):
-        tau = durations[index]
-        free = free_joints(arc_kinds)
-        if not free:
-            rate = np.array([u_max if k == "+" else -u_max for k in arc_kinds])
-            nodes, weights = composite_rule(panel_count(body, u_max, 1.5 * guess + 1e-3))
-            psi = ca.repmat(state[:2], 1, nodes.shape[1]) + ca.DM(rate) @ ca.DM(nodes[1:2]) * tau
-            gamma = model.gammas.map(nodes.shape[1])(psi)
-            theta_rate = gamma[0, :] + rate[0] * gamma[1, :] + rate[1] * gamma[2, :]
-            state = ca.vertcat(state[0] + rate[0] * tau, state[1] + rate[1] * tau,
-                               state[2] + tau * ca.mtimes(theta_rate, ca.DM(weights)))
-            continue
-        step, rate_of = arc_functions(model, arc_kinds, u_max, False)
-        substeps = max(4, math.ceil(guess / SUBSTEP))
-        none = ca.DM.zeros(len(free), substeps)
-        g_entry, _ = rate_of(state, none[:, 0])
-        # Leaving a rest (∇γ1 = 0 there) the entry condition is implied or
-        # degenerate; imposing it again would make the constraints dependent.
-        after_rest = index > 0 and kinds[index - 1] == ("0", "0")
-        if g_entry.numel() and not after_rest:
-            entry.append(g_entry)
-        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps), none)
-        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory),
-                                             ca.DM.zeros(len(free), substeps + 1))
-        bounds_rate.append(ca.vec(rates))
-        state = trajectory[:, -1]
-    equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
-    rates = ca.vertcat(*bounds_rate)
+    durations, equalities, rates = _shooting(body, x0, target, structure, u_max=u_max,
+                                             momentum=momentum)
     n_equal = equalities.numel()
     if len(kinds) < n_equal:
         raise OptimizationError(f"the structure {structure_text(kinds)} has {len(kinds)} arcs, "
@@ -156,6 +134,117 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
                     solve_time=time.perf_counter() - start, singular="law",
                     controls=(None,) * len(kinds))
+
+
+def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: float):
+    """The refinement's single shooting over a structure's arcs, in CasADi (MX).
+
+    Returns
+    -------
+    durations : MX, shape (K,)
+        The arcs' durations, the variables.
+    equalities : MX
+        The end conditions (3) and the singular arcs' entry conditions, each = 0.
+    rates : MX
+        The singular laws' rates at every RK4 step, to be kept within ±u_max.
+    """
+    ca = casadi_module()
+    model = symbolic_model(body, float(momentum))
+    kinds = tuple(kind for kind, _ in structure)
+    durations = ca.MX.sym("durations", len(kinds))
+    state = ca.MX(ca.DM(np.asarray(x0, float)))
+    entry, bounds_rate = [], []
+    for index, (arc_kinds, guess) in enumerate(structure):
+        tau = durations[index]
+        free = free_joints(arc_kinds)
+        if not free:
+            rate = np.array([u_max if k == "+" else -u_max for k in arc_kinds])
+            nodes, weights = composite_rule(panel_count(body, u_max, 1.5 * guess + 1e-3))
+            psi = ca.repmat(state[:2], 1, nodes.shape[1]) + ca.DM(rate) @ ca.DM(nodes[1:2]) * tau
+            gamma = model.gammas.map(nodes.shape[1])(psi)
+            theta_rate = gamma[0, :] + rate[0] * gamma[1, :] + rate[1] * gamma[2, :]
+            state = ca.vertcat(state[0] + rate[0] * tau, state[1] + rate[1] * tau,
+                               state[2] + tau * ca.mtimes(theta_rate, ca.DM(weights)))
+            continue
+        step, rate_of = arc_functions(model, arc_kinds, u_max, False)
+        substeps = max(4, math.ceil(guess / SUBSTEP))
+        none = ca.DM.zeros(len(free), substeps)
+        g_entry, _ = rate_of(state, none[:, 0])
+        # Leaving a rest (∇γ1 = 0 there) the entry condition is implied or
+        # degenerate; imposing it again would make the constraints dependent.
+        after_rest = index > 0 and kinds[index - 1] == ("0", "0")
+        if g_entry.numel() and not after_rest:
+            entry.append(g_entry)
+        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps), none)
+        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory),
+                                             ca.DM.zeros(len(free), substeps + 1))
+        bounds_rate.append(ca.vec(rates))
+        state = trajectory[:, -1]
+    equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
+    return durations, equalities, ca.vertcat(*bounds_rate)
+
+
+def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
+                         u_max: float, momentum: float) -> Refined | None:
+    """The refinement of a structure without its blip, if the blip is not wanted.
+
+    A grid blurs the entry into (or exit from) a singular arc into a bang
+    arc of an interval or so: a blip. Kept in the structure, the refinement
+    shrinks it to (nearly) nothing along a nearly flat direction of T and
+    creeps (100 limited-memory iterations on 1.5 somersaults at P0 −82 of
+    the benchmark, 17 without it). A blip is a bang arc shorter than
+    :data:`BLIP_INTERVALS` grid intervals (``interval``, s) beside an arc
+    with a singular joint, between arcs of different kinds. Only a structure
+    with exactly one is tried: several are more likely the genuine short arcs
+    of a chattering structure (refining without them first cost 0.2–0.4 s on
+    the benchmark's two chattering cases, and the test below rejected them).
+
+    The structure without the blip is refined, and the answer kept only if
+    it is a Karush–Kuhn–Tucker point of the whole structure with the blip at
+    zero length (its bound active): with ν the least-squares multipliers of
+    the end and entry conditions on the kept arcs, the blip's derivative
+    ``∂L/∂τ = 1 + J_τᵀ ν`` must be >= −:data:`INSERTION_TOLERANCE` (a blip of
+    length ε would shorten T by no more than that times ε).
+
+    Returns
+    -------
+    Refined or None
+        None if the structure has no blip (or several), or if its blip is
+        wanted; otherwise the refinement of the structure without it (its
+        status says so).
+
+    Raises
+    ------
+    OptimizationError
+        The refinement without the blip did not converge.
+    """
+    kinds = [kind for kind, _ in structure]
+    blips = [i for i, (arc_kinds, duration) in enumerate(structure)
+             if 0 < i < len(structure) - 1 and not free_joints(arc_kinds)
+             and duration < BLIP_INTERVALS * interval and kinds[i - 1] != kinds[i + 1]
+             and (free_joints(kinds[i - 1]) or free_joints(kinds[i + 1]))]
+    if len(blips) != 1:
+        return None
+    blip = blips[0]
+    kept = [i for i in range(len(structure)) if i != blip]
+    refined = refine(body, x0, target, [structure[i] for i in kept], u_max=u_max,
+                     momentum=momentum)
+    ca = casadi_module()
+    durations, equalities, _ = _shooting(body, x0, target, structure, u_max=u_max,
+                                         momentum=momentum)
+    whole = np.zeros(len(structure))
+    whole[kept] = refined.durations
+    jacobian = np.asarray(ca.Function("jacobian", [durations],
+                                      [ca.jacobian(equalities, durations)])(whole))
+    if jacobian.shape[0] != 3 + refined.entry_multipliers.size:
+        return None  # without the blip an entry condition goes (after a rest): not comparable
+    multipliers = np.linalg.lstsq(jacobian[:, kept].T, -np.ones(len(kept)), rcond=None)[0]
+    derivative = float(1.0 + jacobian[:, blip] @ multipliers)
+    if not derivative >= -INSERTION_TOLERANCE:  # NaN too
+        return None
+    return dataclasses.replace(
+        refined, status=f"{refined.status}; without the blip {structure_text([kinds[blip]])} "
+        f"(arc {blip + 1}) beside a singular arc, insertion derivative {derivative:.1e}")
 
 
 def _within(rates: NDArray, u_max: float) -> bool:
