@@ -8,7 +8,9 @@ momenta of both signs and speed bounds):
   transcription on 8 intervals (two RK4 steps each), a warm-started one on >= 120 (one RK4
   step each), the exact refinement and the simulation check; the Pontryagin check, computed
   when first asked for, is not included); the basin search's NLP serves every body and is
-  built once, in the first case (the paper example), which pays for it;
+  built once per process, by a first call before the table (the paper's dive with a body
+  10 % heavier, timed and printed on its own: it also loads IPOPT, which the table's first
+  case would otherwise pay for alone; each case still builds its own body's NLPs);
 * the reference: a direct transcription on 400 intervals from the same seven initial
   guesses, its T and its solve time, measured in the same run; with one RK4 step per
   interval (as accurate as two there, and a third faster: the strict baseline) and with two
@@ -19,6 +21,7 @@ Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import statistics
 import time
@@ -58,6 +61,13 @@ def cases(count: int = 20, seed: int = 7):
 
 def main() -> None:
     print(f"date: {date.today()}")
+    # A body of its own: the table's cases then each build their body's NLPs, as before.
+    warm_up = dataclasses.replace(EXAMPLE.body(), M=1.1 * EXAMPLE.body().M)
+    start = time.perf_counter()
+    somersault.plan(warm_up, EXAMPLE.x0, EXAMPLE.target, u_max=EXAMPLE.u_max,
+                    momentum=EXAMPLE.momentum, method="time-optimal")
+    print(f"first call in this process (the paper's dive with a body 10 % heavier: loads "
+          f"IPOPT, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
     rows, ratios, speedups, speedups_2, steps_disagree = [], [], [], [], []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
               "|T*-T_ref|/T_ref | method [s] | reference, 1 RK4 step [s] | speed-up | "
