@@ -58,8 +58,8 @@ coefficients as parameters and is expanded into scalar expressions: built
 once per process (80 ms for 8 intervals of two steps, 190 ms for 32), it
 solves in about 0.75 of the time of a body's own NLP. On finer grids the
 coefficients are numbers built into each body's NLP (20–40 ms to build):
-symbolic, they make its evaluations 1.4 times dearer (400 intervals), and
-expanding a grid of 120 intervals takes half a second."""
+symbolic, they make an IPOPT iteration 1.3–1.4 times dearer (120 and 400
+intervals), and expanding a grid of 120 intervals takes half a second."""
 
 
 @lru_cache(maxsize=16)
