@@ -307,6 +307,33 @@ SHORT_BANG_ARC = (  # 2 somersaults at P0 +138: a short (-,-) arc before a singu
     138.38303001655157)
 
 
+RINGING_REST = (  # 1.5 somersaults at P0 +78: the grid rings around a held tuck
+    somersault.Body(M=47.39253649506355, m1=11.071379717777173, m2=13.255236238272492,
+                    l1=0.6132644659589601, l2=0.5435634689764106, r=0.2090987165107816,
+                    J=2.1200049909109193, J1=0.16515335634042652, J2=0.148293117930501),
+    (0.5149198127644041, -0.6183235930206457, 0.11797455797180989),
+    (-0.18701021870964515, 0.02889603390349771, 9.542752518741189), 6.993326251591677,
+    77.88954000747466)
+
+
+def test_a_doubly_singular_arc_is_read_as_a_rest():
+    """The grid's (S,S) arc refined as a rest: the singular law, as fast as free rates."""
+    from somersault.planners.time_optimal import refine_piecewise
+
+    body, x0, target, u_max, momentum = RINGING_REST
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    structure = detect_structure(fastest.transcription, u_max)
+    assert ("S", "S") in [kinds for kinds, _ in structure]
+    assert "read as rests" in fastest.refinement_status
+    assert fastest.singular_arcs == "law"
+    assert ("0", "0") in [arc.kind for arc in fastest.arcs]
+    # Piecewise constant rates on the arcs of the grid's reading are no faster.
+    free = refine_piecewise(body, x0, target, structure, fastest.transcription, u_max=u_max,
+                            momentum=momentum)
+    assert fastest.T <= free.durations.sum() * (1 + 1e-9)
+    assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
 def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     """Without the blip the refinement converges, and is as fast as with it (to 1e-12)."""
     from somersault.planners.time_optimal import refine

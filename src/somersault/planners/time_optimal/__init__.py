@@ -43,6 +43,9 @@ The method, in three steps:
    singular arc, where the grid blurs its entry or exit) is refined without
    it first, and that answer is kept if it is a KKT point of the whole
    structure with the blip at zero length (:func:`refine_without_blips`).
+   An arc with both joints singular is refined as a rest first (the tuck
+   held at a stationary point of γ1, around which the grid's rates ring).
+   Every answer must still land and be no slower than its transcription.
    The returned control is exactly piecewise constant, or follows the
    singular law.
 
@@ -74,7 +77,7 @@ from .._registry import register
 from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import build_arcs, refine, refine_piecewise, refine_without_blips, sub_arcs
-from .structure import detect_structure, structure_of, structure_text
+from .structure import detect_structure, merged, structure_of, structure_text
 from .transcription import Transcription, transcribe
 
 __all__ = [
@@ -421,15 +424,34 @@ def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcript
 def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):
     """Refined answers to try, best first (a generator; failures are collected).
 
-    First, for a structure with one blip (a bang arc of about a grid interval
-    beside a singular arc), the exact refinement without it, if the blip
-    proves unwanted (:func:`~.refinement.refine_without_blips`). Then the
+    First, for a structure with doubly singular arcs (and momentum), the exact
+    refinement with them read as rests. Then, for a structure with one blip
+    (a bang arc of about a grid interval beside a singular arc), the exact
+    refinement without it, if the blip proves unwanted
+    (:func:`~.refinement.refine_without_blips`). Then the
     exact switching-time refinement (the singular-arc law on singular arcs)
     of the whole structure. Then, if more are asked for, the structured
     transcription (free arc durations, piecewise constant rates on the
     singular arcs), and the exact refinement once more on the structure read
     off its answer.
     """
+    if momentum != 0.0 and any(kinds == ("S", "S") for kinds, _ in structure):
+        # Both joints singular is most often the tuck held at a stationary point
+        # of γ1, where the doubly singular law stops both joints; the grid rings
+        # around such a rest (rates of alternating sign) and hides it. Read as a
+        # rest, its refinement converges where the moving reading can wander
+        # (1.5 somersaults at P0 +78: 0.16 s against 100 iterations and a fallback).
+        # Without momentum γ1 ≡ 0: the law already rests, and the rest's entry
+        # conditions (∇γ1 = 0) would be void.
+        rest = merged([[("0", "0") if kinds == ("S", "S") else kinds, duration]
+                       for kinds, duration in structure])
+        try:
+            law = refine(body, x0, target, [tuple(arc) for arc in rest], u_max=u_max,
+                         momentum=momentum)
+            yield dataclasses.replace(law, status=f"{law.status}; the doubly singular arcs "
+                                      "read as rests")
+        except OptimizationError as error:
+            failures.append(f"read as rests: {error}")
     try:
         without = refine_without_blips(body, x0, target, structure,
                                        transcription.T / transcription.intervals,
