@@ -238,7 +238,7 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
                                       [ca.jacobian(equalities, durations)])(whole))
     if jacobian.shape[0] != 3 + refined.entry_multipliers.size:
         return None  # without the blip an entry condition goes (after a rest): not comparable
-    multipliers = np.linalg.lstsq(jacobian[:, kept].T, -np.ones(len(kept)), rcond=None)[0]
+    multipliers = _multipliers(jacobian[:, kept])
     derivative = float(1.0 + jacobian[:, blip] @ multipliers)
     if not derivative >= -INSERTION_TOLERANCE:  # NaN too
         return None
@@ -315,8 +315,13 @@ def _projected(ends, durations: NDArray, u_max: float):
 def _reduced_gradient(ends, d: NDArray):
     """(1 + Jᵀν, ν, J, singular rates) at ``d``, with ν the least-squares multipliers."""
     _, jacobian, rates = _finite(ends(d))
-    multipliers = np.linalg.lstsq(jacobian.T, -np.ones(d.size), rcond=None)[0]
+    multipliers = _multipliers(jacobian)
     return 1.0 + jacobian.T @ multipliers, multipliers, jacobian, rates
+
+
+def _multipliers(jacobian: NDArray) -> NDArray:
+    """ν of the stationarity of T = Σ durations, 1 + Jᵀν = 0, by least squares (no bound active)."""
+    return np.linalg.lstsq(jacobian.T, -np.ones(jacobian.shape[1]), rcond=None)[0]
 
 
 def _finite(outputs):
