@@ -5,16 +5,19 @@ momenta of both signs and speed bounds):
 
 * T of the two-switch plan and T* of the time-optimal method, and their ratio;
 * the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
-  transcription on 8 intervals (two RK4 steps each), a warm-started one on >= 120 (one RK4
-  step each), the exact refinement and the simulation check; the Pontryagin check, computed
-  when first asked for, is not included); the basin search's NLP serves every body and is
-  built once per process, by a first call before the table (the paper's dive with a body
-  10 % heavier, timed and printed on its own: it also loads IPOPT, which the table's first
-  case would otherwise pay for alone; each case still builds its own body's NLPs);
-* the reference: a direct transcription on 400 intervals from the same seven initial
-  guesses, its T and its solve time, measured in the same run; with one RK4 step per
-  interval (as accurate as two there, and a third faster: the strict baseline) and with two
-  (``transcribe``'s default).
+  transcription on 8 intervals (two RK4 steps each, fatrop), a warm-started one on >= 120
+  (one RK4 step each, IPOPT with stage-wise derivatives), the exact refinement and the
+  simulation check; the Pontryagin check, computed when first asked for, is not included);
+  the basin search's NLP serves every body and is built once per process, by a first call
+  before the table (the paper's dive with a body 10 % heavier, timed and printed on its
+  own: it also loads the solvers, which the table's first case would otherwise pay for
+  alone; each case still builds its own body's NLPs);
+* the reference: a direct transcription on 400 intervals (one RK4 step each) from the same
+  seven initial guesses, its T and its solve time, measured in the same run: the textbook
+  NLP (``formulation="standard"``: CasADi's automatic derivatives, IPOPT), issue 5's
+  baseline; and, to show what the method gains beyond a faster transcription, the same
+  400 intervals with the method's own ``"structured"`` formulation (IPOPT with stage-wise
+  derivatives, the same iterates).
 
 Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 """
@@ -67,11 +70,11 @@ def main() -> None:
     somersault.plan(warm_up, EXAMPLE.x0, EXAMPLE.target, u_max=EXAMPLE.u_max,
                     momentum=EXAMPLE.momentum, method="time-optimal")
     print(f"first call in this process (the paper's dive with a body 10 % heavier: loads "
-          f"IPOPT, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
-    rows, ratios, speedups, speedups_2, steps_disagree = [], [], [], [], []
+          f"the solvers, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
+    rows, ratios, speedups, speedups_2, references_disagree = [], [], [], [], []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
-              "|T*-T_ref|/T_ref | method [s] | reference, 1 RK4 step [s] | speed-up | "
-              "reference, 2 RK4 steps [s] | speed-up | singular arcs | Pontryagin | "
+              "|T*-T_ref|/T_ref | method [s] | reference, standard [s] | speed-up | "
+              "reference, structured [s] | speed-up | singular arcs | Pontryagin | "
               "final error [rad] |")
     print(header)
     print("|" + "---|" * 14)
@@ -86,13 +89,15 @@ def main() -> None:
         method_time = time.perf_counter() - start
         start = time.perf_counter()
         reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                               intervals=REFERENCE_INTERVALS, substeps=1)
+                               intervals=REFERENCE_INTERVALS, substeps=1,
+                               formulation="standard")
         reference_time = time.perf_counter() - start
         start = time.perf_counter()
         reference_2 = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                 intervals=REFERENCE_INTERVALS, substeps=2)
+                                 intervals=REFERENCE_INTERVALS, substeps=1,
+                                 formulation="structured")
         reference_2_time = time.perf_counter() - start
-        steps_disagree.append(abs(reference_2.T - reference.T) / reference.T)
+        references_disagree.append(abs(reference_2.T - reference.T) / reference.T)
         error = float(np.max(np.abs(
             somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))
         agreement = abs(fastest.T - reference.T) / reference.T
@@ -116,16 +121,17 @@ def main() -> None:
     print(f"largest simulated final error: {max(r[2] for r in rows):.1e} rad")
     print(f"method solve time: median {statistics.median(r[3] for r in rows):.2f} s, "
           f"largest {max(r[3] for r in rows):.2f} s")
-    print(f"speed-up over the reference (1 RK4 step): median {statistics.median(speedups):.1f}, "
+    print(f"speed-up over the standard reference: median {statistics.median(speedups):.1f}, "
           f"range {min(speedups):.1f} .. {max(speedups):.1f}")
-    print(f"speed-up over the reference (2 RK4 steps): median "
+    print(f"speed-up over the structured reference: median "
           f"{statistics.median(speedups_2):.1f}, range {min(speedups_2):.1f} .. "
           f"{max(speedups_2):.1f}")
-    for label, values in (("1 RK4 step", speedups), ("2 RK4 steps", speedups_2)):
+    for label, values in (("standard", speedups), ("structured", speedups_2)):
         print(f"cases at least 10 x faster than the reference ({label}): "
               f"{sum(v >= 10.0 for v in values)} of {len(values)}")
     print(f"cases above 1 s: {sum(r[3] > 1.0 for r in rows)} of {len(rows)}")
-    print(f"the two references' T agree to {max(steps_disagree):.1e} (relative)")
+    print(f"the two references' T agree to {max(references_disagree):.1e} (relative)")
+    print(f"method solve time, all {len(rows)} cases: {sum(r[3] for r in rows):.2f} s")
 
 
 if __name__ == "__main__":

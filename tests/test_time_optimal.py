@@ -154,8 +154,10 @@ def test_never_slower_than_its_own_transcription(nam2003):
 def test_the_reference_transcription_uses_several_guesses(fastest):
     runs = fastest.coarse_transcription.runs
     assert len(runs) >= 5
-    converged = [T for _, T, status in runs if status == "Solve_Succeeded"]
+    converged = [T for _, T, status in runs
+                 if status.endswith(("Solve_Succeeded", "Solved_To_Acceptable_Level"))]
     assert fastest.coarse_transcription.T == min(converged)
+    assert all(status.startswith("fatrop") for _, _, status in runs)  # the basin search's solver
 
 
 def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
@@ -167,6 +169,7 @@ def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
                    intervals=1)
     assert "Infeasible" in str(info.value) or "Maximum" in str(info.value) \
         or "Restoration" in str(info.value)
+    assert "then IPOPT" in str(info.value)  # fatrop failed first, and IPOPT ran each guess again
 
 
 def test_structure_of_a_synthetic_control():
@@ -286,8 +289,59 @@ def test_one_basin_search_solver_serves_every_body(nam2003):
         times.append(answers[0])
     assert abs(times[0] - times[1]) > 1e-3  # the bodies' own answers, not one body's twice
     first = transcribe(other, x0, target, u_max=4.0, momentum=70.0, intervals=8, guesses=1,
-                       tolerance=1e-10)  # through the API: the shared solver, same guess
+                       tolerance=1e-10)  # through the API: fatrop's shared NLP, same guess
+    assert first.status == "fatrop: Solve_Succeeded"
     assert first.T == pytest.approx(times[1], rel=1e-9)
+
+
+def test_the_stagewise_derivatives_are_casadis_automatic_ones(nam2003):
+    """Jacobian and Hessian of the Lagrangian assembled per interval, against CasADi's AD."""
+    from somersault.planners.time_optimal import transcription as module
+    from somersault.planners.time_optimal._model import gamma_coefficients
+
+    intervals, substeps = 40, 2  # 80 RK4 steps: the body's own NLPs, same parameters
+    q = gamma_coefficients(nam2003, -90.0)
+    coefficients = tuple(q[:12].tolist())
+    stagewise = module._stagewise_solver(intervals, substeps, 1e-9, coefficients)
+    automatic = module._transcription_solver(intervals, substeps, 1e-9, coefficients)
+    rng = np.random.default_rng(11)
+    n_w, n_g = 5 * intervals + 4, 3 * intervals + 6
+    for _ in range(3):
+        w, lam_g = rng.uniform(-2.0, 2.0, n_w), rng.normal(size=n_g)
+        w[-1] = rng.uniform(0.5, 2.0)  # T
+        p = np.concatenate([rng.uniform(-1.0, 1.0, 6), q[12:]])
+        for name, arguments in (("nlp_jac_g", (w, p)), ("nlp_hess_l", (w, p, 1.0, lam_g))):
+            ours, theirs = (solver.get_function(name)(*arguments)
+                            for solver in (stagewise, automatic))
+            ours, theirs = (ours, theirs) if name == "nlp_hess_l" else (ours[1], theirs[1])
+            ours, theirs = np.array(ca_dense(ours)), np.array(ca_dense(theirs))
+            assert np.abs(theirs).max() > 1e-3  # not a trivially zero comparison
+            np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12 * np.abs(theirs).max())
+
+
+def ca_dense(matrix):
+    import casadi as ca
+
+    return ca.densify(ca.DM(matrix)).full()
+
+
+def test_the_structured_and_standard_formulations_agree_on_a_fine_grid():
+    """Same NLP, same start: IPOPT takes the same steps with either set of derivatives."""
+    body, x0, target, u_max, momentum = BLURRED_ENTRY
+    coarse = transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=8,
+                        substeps=2, tolerance=1e-6, formulation="standard")
+    fine = [transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=120,
+                       substeps=1, warm_start=coarse, formulation=formulation)
+            for formulation in ("structured", "standard")]
+    assert fine[0].T == pytest.approx(fine[1].T, rel=1e-12)
+    np.testing.assert_allclose(fine[0].u, fine[1].u, atol=1e-8)
+    np.testing.assert_allclose(fine[0].x, fine[1].x, atol=1e-10)
+
+
+def test_an_unknown_formulation_is_refused(nam2003):
+    with pytest.raises(InvalidInputError, match="formulation"):
+        transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
+                   formulation="automatic")
 
 
 # Two dives of benchmarks/bench_time_optimal.py: (body, x0, target, u_max, P0).

@@ -20,12 +20,13 @@ for joint 1, ``g1 = ∂γ1/∂ψ1 + u2 (∂γ3/∂ψ1 − ∂γ2/∂ψ2)`` and
 The method, in three steps:
 
 1. **Transcription** (:func:`transcribe`): direct multiple shooting with
-   CasADi and IPOPT on N equal intervals (RK4, piecewise constant controls).
-   A coarse grid (8 intervals, two RK4 steps each) from several initial
-   guesses (the two-switch plan where it exists, the four two-arc sign
-   patterns, seeded random inputs) picks the basin; the best converged
-   solution warm-starts a fine grid (intervals of at most 0.02 s, one RK4
-   step each).
+   CasADi on N equal intervals (RK4, piecewise constant controls), posed
+   stage by stage. A coarse grid (8 intervals, two RK4 steps each) from
+   several initial guesses (the two-switch plan where it exists, the four
+   two-arc sign patterns, seeded random inputs), solved by fatrop, picks the
+   basin; the best converged solution warm-starts a fine grid (intervals of
+   at most 0.02 s, one RK4 step each), solved by IPOPT with exact
+   derivatives assembled interval by interval.
 2. **Structure** (:func:`detect_structure`): per joint, runs of ``+u_m``,
    ``−u_m`` and interior values; a run of interior values longer than three
    intervals is a singular arc, a shorter one a switch inside its interval

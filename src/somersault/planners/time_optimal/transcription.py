@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...body import Body
-from ...errors import OptimizationError, UnreachableTargetError
+from ...errors import InvalidInputError, OptimizationError, UnreachableTargetError
 from ._model import casadi_module, gamma_coefficients, gamma_expression
 
 __all__ = ["Transcription", "transcribe"]
@@ -54,18 +54,54 @@ SHARED_STEPS = 64
 """RK4 steps (intervals × substeps) up to which one transcription NLP serves every body.
 
 Such a grid (the basin search's, a dive's bisection's) takes the body's γ
-coefficients as parameters and is expanded into scalar expressions: built
-once per process (80 ms for 8 intervals of two steps, 190 ms for 32), it
-solves in about 0.75 of the time of a body's own NLP. On finer grids the
-coefficients are numbers built into each body's NLP (20–40 ms to build):
-symbolic, they make an IPOPT iteration 1.3–1.4 times dearer (120 and 400
-intervals), and expanding a grid of 120 intervals takes half a second."""
+coefficients as parameters and is expanded into scalar expressions (SX),
+built once per process: with the ``"structured"`` formulation for fatrop
+(65 ms for 8 intervals of two steps), with the ``"standard"`` one for IPOPT
+(80 ms; 190 ms for 32 intervals), where it solves in about 0.75 of the time
+of a body's own NLP. On finer grids the coefficients are numbers built into
+each body's NLP (13–40 ms to build): symbolic, they make an IPOPT iteration
+1.3–1.4 times dearer (120 and 400 intervals), and expanding a grid of 120
+intervals takes half a second."""
+
+FORMULATIONS = ("structured", "standard")
+"""How :func:`transcribe` poses and solves the NLP (its ``formulation``).
+
+``"structured"`` exploits the multiple-shooting structure: the variables are
+ordered stage by stage, (x_k, T, u_k) for k = 0..N−1, then (x_N, T), with T
+repeated on every stage and held equal by the dynamics, so that the
+Lagrangian's Hessian is block diagonal. Grids of up to :data:`SHARED_STEPS`
+RK4 steps are solved by fatrop (a structure-exploiting interior-point
+solver: the basin search's runs are dominated by IPOPT's own work per
+iteration there), and any run fatrop does not solve is run again by IPOPT;
+finer grids by IPOPT with exact derivatives assembled from one interval's
+Jacobian and Hessian (CasADi functions mapped over the intervals), a third
+less work per iteration than CasADi's automatic derivatives of the whole NLP
+and half the build. ``"standard"`` is the textbook formulation: states,
+controls and one T, CasADi's automatic derivatives of the whole NLP, IPOPT
+(the reference of issue 5's speed goals)."""
+
+_CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def _rk4_interval(ca, state, u, h, gamma_q, substeps: int):
+    """The state after ``substeps`` RK4 steps of length ``h`` of eq. (3) under rates ``u``."""
+    def rhs(point):
+        g = gamma_expression(ca, point[:2], gamma_q)
+        return ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])  # eq. (3)
+
+    for _ in range(substeps):
+        k1 = rhs(state)
+        k2 = rhs(state + 0.5 * h * k1)
+        k3 = rhs(state + 0.5 * h * k2)
+        k4 = rhs(state + h * k3)
+        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return state
 
 
 @lru_cache(maxsize=16)
 def _transcription_solver(intervals: int, substeps: int, tolerance: float,
                           coefficients: tuple[float, ...] | None):
-    """The transcription NLP, with parameters x0, target and the drift (or all of γ).
+    """The ``"standard"`` NLP, with parameters x0, target and the drift (or all of γ).
 
     ``coefficients`` are q0..q11 of :func:`~._model.gamma_coefficients` (the
     body), built in; the parameters are then ``(x0, target, q12)`` with
@@ -79,19 +115,7 @@ def _transcription_solver(intervals: int, substeps: int, tolerance: float,
     h = ca.SX.sym("h")
     q = ca.SX.sym("q", 13) if coefficients is None else ca.SX.sym("q12")
     gamma_q = q if coefficients is None else ca.vertcat(ca.DM(coefficients), q)
-
-    def rhs(state):
-        g = gamma_expression(ca, state[:2], gamma_q)
-        return ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])  # eq. (3)
-
-    state = x
-    for _ in range(substeps):  # RK4
-        k1 = rhs(state)
-        k2 = rhs(state + 0.5 * h * k1)
-        k3 = rhs(state + 0.5 * h * k2)
-        k4 = rhs(state + h * k3)
-        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    step = ca.Function("step", [x, u, h, q], [state])
+    step = ca.Function("step", [x, u, h, q], [_rk4_interval(ca, x, u, h, gamma_q, substeps)])
     X = ca.MX.sym("X", 3, intervals + 1)
     U = ca.MX.sym("U", 2, intervals)
     T = ca.MX.sym("T")
@@ -104,6 +128,141 @@ def _transcription_solver(intervals: int, substeps: int, tolerance: float,
                      {"print_time": False, "expand": coefficients is None,
                       "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
                                 "tol": tolerance}})
+
+
+def _stage(ca, intervals: int, substeps: int, gamma_q):
+    """One interval of the ``"structured"`` layout: z = (x, T, u) -> (x', T) (SX)."""
+    z = ca.SX.sym("z", 6)
+    h = z[3] / (intervals * substeps)
+    return z, ca.vertcat(_rk4_interval(ca, z[:3], z[4:], h, gamma_q, substeps), z[3])
+
+
+def _structured_constraints(ca, W, following, p, intervals: int):
+    """g of the ``"structured"`` layout: start, each interval's gap, end (x_k blocks of 4)."""
+    stages = ca.reshape(W[:6 * intervals], 6, intervals)
+    after = ca.horzcat(stages[:4, 1:], W[6 * intervals:])
+    return ca.vertcat(stages[:3, 0] - p[:3], ca.vec(after - following),
+                      W[6 * intervals:6 * intervals + 3] - p[3:6])
+
+
+@lru_cache(maxsize=4)
+def _fatrop_solver(intervals: int, substeps: int, tolerance: float):
+    """The ``"structured"`` NLP of a small grid for fatrop, for every body (SX).
+
+    Parameters ``(x0, target, q)`` with the 13 numbers of
+    :func:`~._model.gamma_coefficients`.
+    """
+    ca = casadi_module()
+    q = ca.SX.sym("q", 13)
+    z, following = _stage(ca, intervals, substeps, q)
+    stage = ca.Function("stage", [z, q], [following])
+    W = ca.SX.sym("w", 6 * intervals + 4)
+    p = ca.SX.sym("p", 19)
+    stages = ca.reshape(W[:6 * intervals], 6, intervals)
+    mapped = ca.horzcat(*[stage(stages[:, k], p[6:]) for k in range(intervals)])
+    g = _structured_constraints(ca, W, mapped, p, intervals)
+    return ca.nlpsol("transcription", "fatrop", {"x": W, "f": W[3], "g": g, "p": p},
+                     {"print_time": False, "structure_detection": "auto",
+                      "equality": [True] * g.numel(),
+                      "fatrop": {"print_level": 0, "max_iter": 3000, "tol": tolerance}})
+
+
+def _block_sparsity(ca, rows, cols, shape):
+    """The sparsity of entries (rows, cols) and the order that lists them column-major."""
+    rows, cols = np.asarray(rows), np.asarray(cols)
+    order = np.lexsort((rows, cols))
+    return ca.Sparsity.triplet(shape[0], shape[1], rows[order].tolist(),
+                               cols[order].tolist()), order.tolist()
+
+
+@lru_cache(maxsize=16)
+def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
+                      coefficients: tuple[float, ...]):
+    """The NLP of the ``"standard"`` layout for IPOPT, exact derivatives from one interval's.
+
+    The variables are those of :func:`_transcription_solver` (X, U, T), so
+    IPOPT takes the same steps. The Jacobian of the constraints and the
+    Hessian of the Lagrangian (the objective T is linear and the gap
+    x_{k+1} − F(x_k, u_k, T) is nonlinear in (x_k, u_k, T) alone) are the
+    interval's Jacobian of F and Hessian of −μ_kᵀF, mapped over the intervals
+    and put in place by one fixed permutation of their nonzeros (the
+    Hessian's T-T entry summed). Parameters ``(x0, target, q12)``.
+    """
+    ca = casadi_module()
+    N = intervals
+    q12 = ca.SX.sym("q12")
+    x, u, T, mu = ca.SX.sym("x", 3), ca.SX.sym("u", 2), ca.SX.sym("T"), ca.SX.sym("mu", 3)
+    z = ca.vertcat(x, u, T)
+    following = _rk4_interval(ca, x, u, T / (N * substeps),
+                              ca.vertcat(ca.DM(coefficients), q12), substeps)
+    jacobian = ca.jacobian(following, z)
+    hessian = ca.triu(ca.hessian(-ca.dot(mu, following), z)[0])
+    nonzeros = lambda matrix: ca.vertcat(*[matrix.nz[i] for i in range(matrix.nnz())])  # noqa: E731
+    h_rows, h_cols = np.array(hessian.sparsity().row()), np.array(hessian.sparsity().get_col())
+    corner = (h_rows == 5) & (h_cols == 5)  # T-T: every interval adds to one entry
+    h_nz = nonzeros(hessian)
+    stage = ca.Function("stage", [x, u, T, q12], [following])
+    stage_jacobian = ca.Function("stage_jacobian", [x, u, T, q12],
+                                 [following, nonzeros(jacobian)])
+    stage_hessian = ca.Function("stage_hessian", [x, u, T, mu, q12], [
+        h_nz[np.flatnonzero(~corner).tolist()], ca.sum1(h_nz[np.flatnonzero(corner).tolist()])])
+
+    n_x = 3 * (N + 1)
+    n_w, n_g = n_x + 2 * N + 1, n_x + 3
+    W, p = ca.MX.sym("w", n_w), ca.MX.sym("p", 7)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g)
+    X, U = ca.reshape(W[:n_x], 3, N + 1), ca.reshape(W[n_x:-1], 2, N)
+    arguments = (X[:, :-1], U, ca.repmat(W[-1], 1, N))
+    drift = ca.repmat(p[6], 1, N)
+
+    def constraints(following):
+        return ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
+
+    # Global index of each of an interval's (x, u, T), interval k in row k.
+    k = np.arange(N)[:, None]
+    index = np.hstack([3 * k + np.arange(3), n_x + 2 * k + np.arange(2), np.full((N, 1), n_w - 1)])
+    j_rows, j_cols = np.array(jacobian.sparsity().row()), np.array(jacobian.sparsity().get_col())
+    rows = np.concatenate([np.arange(3), (3 + 3 * k + j_rows).ravel(),
+                           (3 + 3 * k + np.arange(3)).ravel(), n_x + np.arange(3)])
+    cols = np.concatenate([np.arange(3), index[:, j_cols].ravel(),
+                           (3 * (k + 1) + np.arange(3)).ravel(), 3 * N + np.arange(3)])
+    J_sparsity, J_order = _block_sparsity(ca, rows, cols, (n_g, n_w))
+    following, J_stage = stage_jacobian.map(N)(*arguments, drift)
+    J_values = ca.vertcat(ca.DM.ones(3), -ca.vec(J_stage), ca.DM.ones(3 * N + 3))
+    jac_g = ca.Function("jac_g", [W, p], [constraints(following),
+                                         ca.sparsity_cast(J_values[J_order], J_sparsity)],
+                        ["x", "p"], ["g", "jac_g_x"])
+    rows = np.concatenate([index[:, h_rows[~corner]].ravel(), [n_w - 1]])
+    cols = np.concatenate([index[:, h_cols[~corner]].ravel(), [n_w - 1]])
+    H_sparsity, H_order = _block_sparsity(ca, rows, cols, (n_w, n_w))
+    H_stage, H_corner = stage_hessian.map(N)(*arguments, ca.reshape(lam_g[3:3 + 3 * N], 3, N),
+                                            drift)
+    H_values = ca.vertcat(ca.vec(H_stage), ca.sum2(H_corner))
+    hess_lag = ca.Function("hess_lag", [W, p, lam_f, lam_g],
+                           [ca.sparsity_cast(H_values[H_order], H_sparsity)],
+                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    g = constraints(stage.map(N)(*arguments, drift))
+    return ca.nlpsol("transcription", "ipopt", {"x": W, "f": W[-1], "g": g, "p": p},
+                     {"print_time": False, "calc_lam_p": False, "jac_g": jac_g,
+                      "hess_lag": hess_lag,
+                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
+                                "tol": tolerance}})
+
+
+def _structured_point(U, X, T):
+    """(U (2, N), X (3, N+1), T) in the ``"structured"`` layout."""
+    N = U.shape[1]
+    stages = np.vstack([X[:, :N], np.full((1, N), T), U])
+    return np.concatenate([stages.ravel(order="F"), X[:, N], [T]])
+
+
+def _structured_bounds(intervals: int, u_max: float):
+    n = 6 * intervals + 4
+    lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+    for j in (4, 5):
+        lower[j:6 * intervals:6], upper[j:6 * intervals:6] = -u_max, u_max
+    lower[3] = 1e-9
+    return lower, upper
 
 
 def _bounds(intervals: int, u_max: float):
@@ -164,8 +323,9 @@ def _resampled(transcription: Transcription, intervals: int):
 
 def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
                substeps: int = 2, guesses: int | None = None, seed: int = 0,
-               warm_start: Transcription | None = None, tolerance: float = 1e-9) -> Transcription:
-    """Minimum-time direct transcription from several initial guesses (CasADi, IPOPT).
+               warm_start: Transcription | None = None, tolerance: float = 1e-9,
+               formulation: str = "structured") -> Transcription:
+    """Minimum-time direct transcription from several initial guesses (CasADi; fatrop, IPOPT).
 
     Parameters
     ----------
@@ -180,49 +340,95 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     warm_start : Transcription, optional
         Start from this (coarser) answer alone instead of the initial guesses.
     tolerance : float
-        IPOPT's convergence tolerance.
+        The solver's convergence tolerance.
+    formulation : {"structured", "standard"}
+        See :data:`FORMULATIONS`: stage-structured (fatrop on small grids,
+        IPOPT with stage-wise derivatives on finer ones), or the textbook NLP
+        with CasADi's automatic derivatives and IPOPT. Both solve the same
+        discrete problem: from the same start they reach the same T (to the
+        tolerance) unless a solver ends in another local optimum.
 
     Raises
     ------
+    InvalidInputError
+        An unknown ``formulation``.
     OptimizationError
-        No run converged (the message lists each run's IPOPT status).
+        No run converged (the message lists each run's status).
     """
+    if formulation not in FORMULATIONS:
+        raise InvalidInputError("formulation", formulation,
+                                f"must be one of {', '.join(map(repr, FORMULATIONS))}")
+    intervals, substeps = int(intervals), int(substeps)
     q = gamma_coefficients(body, momentum)
-    shared = int(intervals) * int(substeps) <= SHARED_STEPS
-    solver = _transcription_solver(int(intervals), int(substeps), float(tolerance),
-                                   None if shared else tuple(q[:12].tolist()))
-    lower, upper = _bounds(int(intervals), float(u_max))
+    shared = intervals * substeps <= SHARED_STEPS
     if warm_start is not None:
         candidates = [_resampled(warm_start, intervals)]
     else:
         candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
     if guesses is not None:
         candidates = candidates[:guesses]
-    parameters = np.concatenate([np.asarray(x0, float), np.asarray(target, float),
-                                 q if shared else q[12:]])
+    ends = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
+    lower, upper = _bounds(intervals, float(u_max))
+    n_x = 3 * (intervals + 1)
+
+    def ipopt(solver, U, X, T, parameters):
+        w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
+        w = _solve(solver, w0, lower, upper, parameters)
+        return (solver.stats()["return_status"], float(w[-1]),
+                w[n_x:n_x + 2 * intervals].reshape(intervals, 2), w[:n_x].reshape(intervals + 1, 3))
+
+    if formulation == "standard":
+        solver = _transcription_solver(intervals, substeps, float(tolerance),
+                                       None if shared else tuple(q[:12].tolist()))
+        parameters = np.concatenate([ends, q if shared else q[12:]])
+
+        def run(U, X, T):
+            return ipopt(solver, U, X, T, parameters)
+    else:
+        fatrop = _fatrop_solver(intervals, substeps, float(tolerance)) if shared else None
+        fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
+
+        def run(U, X, T):
+            note = ""
+            if fatrop is not None:
+                w = _solve(fatrop, _structured_point(U, X, T), fatrop_lower, fatrop_upper,
+                           np.concatenate([ends, q]))
+                if fatrop.stats()["success"]:
+                    return ("fatrop: Solve_Succeeded",) + _structured_answer(w, intervals)
+                note = f"fatrop: {fatrop.stats()['return_status']}, then IPOPT: "
+            # Built only when needed (lru_cache): fatrop solves nearly every small grid.
+            stagewise = _stagewise_solver(intervals, substeps, float(tolerance),
+                                          tuple(q[:12].tolist()))
+            status, *answer = ipopt(stagewise, U, X, T, np.concatenate([ends, q[12:]]))
+            return (note + status, *answer)
+
     runs, best = [], None
     start = time.perf_counter()
     for name, U, X, T in candidates:
-        w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
-        solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0, p=parameters)
-        status = solver.stats()["return_status"]
-        w = np.asarray(solution["x"]).ravel()
-        runs.append((name, float(w[-1]), status))
-        if status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and (
-                best is None or w[-1] < best[1][-1]):
-            best = (name, w, status)
+        status, T_run, u, x = run(U, X, T)
+        runs.append((name, float(T_run), status))
+        if status.endswith(_CONVERGED) and (best is None or T_run < best[1]):
+            best = (name, float(T_run), status, u, x)
     elapsed = time.perf_counter() - start
     if best is None:
         raise OptimizationError(
             "the transcription did not converge from any initial guess: "
             + "; ".join(f"{name}: {status}" for name, _, status in runs))
-    name, w, status = best
-    n_x = 3 * (intervals + 1)
-    return Transcription(
-        intervals=intervals, T=float(w[-1]),
-        u=w[n_x:n_x + 2 * intervals].reshape(intervals, 2),
-        x=w[:n_x].reshape(intervals + 1, 3), status=status, guess=name, runs=tuple(runs),
-        solve_time=elapsed)
+    name, T_best, status, u, x = best
+    return Transcription(intervals=intervals, T=T_best, u=u, x=x, status=status, guess=name,
+                         runs=tuple(runs), solve_time=elapsed)
+
+
+def _solve(solver, w0, lower, upper, parameters) -> NDArray:
+    solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0, p=parameters)
+    return np.asarray(solution["x"]).ravel()
+
+
+def _structured_answer(w, intervals: int):
+    """(T, u (N, 2), x (N+1, 3)) of a point in the ``"structured"`` layout."""
+    stages = w[:6 * intervals].reshape(intervals, 6)
+    return (float(w[3]), stages[:, 4:].copy(),
+            np.vstack([stages[:, :3], w[6 * intervals:6 * intervals + 3]]))
 
 
 # -- step 2: the switching structure ------------------------------------------------
