@@ -17,7 +17,7 @@ momenta of both signs and speed bounds):
   NLP (``formulation="standard"``: CasADi's automatic derivatives, IPOPT), issue 5's
   baseline; and, to show what the method gains beyond a faster transcription, the same
   400 intervals with the method's own ``"structured"`` formulation (IPOPT with stage-wise
-  derivatives, the same iterates).
+  derivatives, the same iterates to rounding).
 
 Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 """
@@ -71,7 +71,7 @@ def main() -> None:
                     momentum=EXAMPLE.momentum, method="time-optimal")
     print(f"first call in this process (the paper's dive with a body 10 % heavier: loads "
           f"the solvers, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
-    rows, ratios, speedups, speedups_2, references_disagree = [], [], [], [], []
+    rows, ratios, speedups, speedups_structured, references_disagree = [], [], [], [], []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
               "|T*-T_ref|/T_ref | method [s] | reference, standard [s] | speed-up | "
               "reference, structured [s] | speed-up | singular arcs | Pontryagin | "
@@ -93,11 +93,11 @@ def main() -> None:
                                formulation="standard")
         reference_time = time.perf_counter() - start
         start = time.perf_counter()
-        reference_2 = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+        reference_structured = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
                                  intervals=REFERENCE_INTERVALS, substeps=1,
                                  formulation="structured")
-        reference_2_time = time.perf_counter() - start
-        references_disagree.append(abs(reference_2.T - reference.T) / reference.T)
+        reference_structured_time = time.perf_counter() - start
+        references_disagree.append(abs(reference_structured.T - reference.T) / reference.T)
         error = float(np.max(np.abs(
             somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))
         agreement = abs(fastest.T - reference.T) / reference.T
@@ -105,12 +105,12 @@ def main() -> None:
         speedup = reference_time / method_time
         ratios.append(ratio)
         speedups.append(speedup)
-        speedups_2.append(reference_2_time / method_time)
+        speedups_structured.append(reference_structured_time / method_time)
         rows.append((agreement, fastest.T <= two_switch or math.isnan(two_switch), error,
                      method_time))
         print(f"| {name} | {two_switch:.4f} | {fastest.T:.5f} | {ratio:.3f} | {reference.T:.5f} | "
               f"{agreement:.1e} | {method_time:.2f} | {reference_time:.2f} | {speedup:.1f} | "
-              f"{reference_2_time:.2f} | {speedups_2[-1]:.1f} | "
+              f"{reference_structured_time:.2f} | {speedups_structured[-1]:.1f} | "
               f"{fastest.singular_arcs} | {'holds' if fastest.pontryagin.holds else 'fails'} | "
               f"{error:.0e} |", flush=True)
     print()
@@ -124,9 +124,9 @@ def main() -> None:
     print(f"speed-up over the standard reference: median {statistics.median(speedups):.1f}, "
           f"range {min(speedups):.1f} .. {max(speedups):.1f}")
     print(f"speed-up over the structured reference: median "
-          f"{statistics.median(speedups_2):.1f}, range {min(speedups_2):.1f} .. "
-          f"{max(speedups_2):.1f}")
-    for label, values in (("standard", speedups), ("structured", speedups_2)):
+          f"{statistics.median(speedups_structured):.1f}, range {min(speedups_structured):.1f} .. "
+          f"{max(speedups_structured):.1f}")
+    for label, values in (("standard", speedups), ("structured", speedups_structured)):
         print(f"cases at least 10 x faster than the reference ({label}): "
               f"{sum(v >= 10.0 for v in values)} of {len(values)}")
     print(f"cases above 1 s: {sum(r[3] > 1.0 for r in rows)} of {len(rows)}")

@@ -158,6 +158,7 @@ def test_the_reference_transcription_uses_several_guesses(fastest):
                  if status.endswith(("Solve_Succeeded", "Solved_To_Acceptable_Level"))]
     assert fastest.coarse_transcription.T == min(converged)
     assert all(status.startswith("fatrop") for _, _, status in runs)  # the basin search's solver
+    assert fastest.coarse_transcription.status == "fatrop: Solve_Succeeded"
 
 
 def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
@@ -333,9 +334,27 @@ def test_the_structured_and_standard_formulations_agree_on_a_fine_grid():
     fine = [transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=120,
                        substeps=1, warm_start=coarse, formulation=formulation)
             for formulation in ("structured", "standard")]
-    assert fine[0].T == pytest.approx(fine[1].T, rel=1e-12)
+    assert fine[0].T == pytest.approx(fine[1].T, rel=1e-10)
     np.testing.assert_allclose(fine[0].u, fine[1].u, atol=1e-8)
     np.testing.assert_allclose(fine[0].x, fine[1].x, atol=1e-10)
+
+
+def test_fatrops_layout_round_trips():
+    from somersault.planners.time_optimal import transcription as module
+
+    rng = np.random.default_rng(5)
+    N = 6
+    U, X, T = rng.normal(size=(2, N)), rng.normal(size=(3, N + 1)), 1.3
+    w = module._structured_point(U, X, T)
+    T_back, u, x = module._structured_answer(w, N)
+    assert T_back == T
+    np.testing.assert_array_equal(u, U.T)
+    np.testing.assert_array_equal(x, X.T)
+    lower, upper = module._structured_bounds(N, 4.0)
+    bounded = np.isfinite(upper)
+    U_marked, X_marked = np.ones((2, N)), np.zeros((3, N + 1))
+    np.testing.assert_array_equal(bounded, module._structured_point(U_marked, X_marked, 0.0) == 1)
+    assert lower[3] == 1e-9 and np.sum(np.isfinite(lower)) == 2 * N + 1  # T_0 and the rates
 
 
 def test_an_unknown_formulation_is_refused(nam2003):

@@ -23,10 +23,11 @@ The method, in three steps:
    CasADi on N equal intervals (RK4, piecewise constant controls), posed
    stage by stage. A coarse grid (8 intervals, two RK4 steps each) from
    several initial guesses (the two-switch plan where it exists, the four
-   two-arc sign patterns, seeded random inputs), solved by fatrop, picks the
-   basin; the best converged solution warm-starts a fine grid (intervals of
-   at most 0.02 s, one RK4 step each), solved by IPOPT with exact
-   derivatives assembled interval by interval.
+   two-arc sign patterns, seeded random inputs), solved by fatrop (IPOPT
+   again for any run it does not solve), picks the basin; the best
+   converged solution warm-starts a fine grid (intervals of at most 0.02 s,
+   one RK4 step each), solved by IPOPT with exact derivatives assembled
+   interval by interval.
 2. **Structure** (:func:`detect_structure`): per joint, runs of ``+u_m``,
    ``−u_m`` and interior values; a run of interior values longer than three
    intervals is a singular arc, a shorter one a switch inside its interval

@@ -1,4 +1,4 @@
-"""Step 1: direct transcription with CasADi and IPOPT, from several initial guesses."""
+"""Step 1: direct transcription with CasADi (fatrop, IPOPT), from several initial guesses."""
 
 from __future__ import annotations
 
@@ -31,7 +31,8 @@ class Transcription:
     x : ndarray, shape (N + 1, 3)
         States at the interval boundaries (rad).
     status : str
-        IPOPT's return status of the best run.
+        The solver's return status of the best run: IPOPT's, ``"fatrop: Solve_Succeeded"``,
+        or ``"fatrop: <its status>, then IPOPT: <IPOPT's>"`` for a run IPOPT repeated.
     guess : str
         Name of the initial guess that gave the best run.
     runs : tuple of (str, float, str)
@@ -53,7 +54,7 @@ class Transcription:
 SHARED_STEPS = 64
 """RK4 steps (intervals × substeps) up to which one transcription NLP serves every body.
 
-Such a grid (the basin search's, a dive's bisection's) takes the body's γ
+Such a grid (the basin search's) takes the body's γ
 coefficients as parameters and is expanded into scalar expressions (SX),
 built once per process: with the ``"structured"`` formulation for fatrop
 (65 ms for 8 intervals of two steps), with the ``"standard"`` one for IPOPT
@@ -66,15 +67,16 @@ intervals takes half a second."""
 FORMULATIONS = ("structured", "standard")
 """How :func:`transcribe` poses and solves the NLP (its ``formulation``).
 
-``"structured"`` exploits the multiple-shooting structure: the variables are
-ordered stage by stage, (x_k, T, u_k) for k = 0..N−1, then (x_N, T), with T
-repeated on every stage and held equal by the dynamics, so that the
-Lagrangian's Hessian is block diagonal. Grids of up to :data:`SHARED_STEPS`
-RK4 steps are solved by fatrop (a structure-exploiting interior-point
-solver: the basin search's runs are dominated by IPOPT's own work per
-iteration there), and any run fatrop does not solve is run again by IPOPT;
-finer grids by IPOPT with exact derivatives assembled from one interval's
-Jacobian and Hessian (CasADi functions mapped over the intervals), a third
+``"structured"`` exploits the multiple-shooting structure. Grids of up to
+:data:`SHARED_STEPS` RK4 steps are solved by fatrop (a structure-exploiting
+interior-point solver: the basin search's runs are dominated by IPOPT's own
+work per iteration there), its variables ordered stage by stage, (x_k, T,
+u_k) for k = 0..N−1, then (x_N, T), with T repeated on every stage and held
+equal by the dynamics, so that the Lagrangian's Hessian is block diagonal;
+any run fatrop does not solve is run again by IPOPT. Finer grids (and those
+reruns) are solved by IPOPT on the standard variables (X, U, T) with exact
+derivatives assembled from one interval's Jacobian and Hessian (CasADi
+functions mapped over the intervals): the same iterates to rounding, a third
 less work per iteration than CasADi's automatic derivatives of the whole NLP
 and half the build. ``"standard"`` is the textbook formulation: states,
 controls and one T, CasADi's automatic derivatives of the whole NLP, IPOPT
@@ -138,7 +140,7 @@ def _stage(ca, intervals: int, substeps: int, gamma_q):
 
 
 def _structured_constraints(ca, W, following, p, intervals: int):
-    """g of the ``"structured"`` layout: start, each interval's gap, end (x_k blocks of 4)."""
+    """g of fatrop's layout: start (3), each interval's gap in (x_{k+1}, T_{k+1}) (4), end (3)."""
     stages = ca.reshape(W[:6 * intervals], 6, intervals)
     after = ca.horzcat(stages[:4, 1:], W[6 * intervals:])
     return ca.vertcat(stages[:3, 0] - p[:3], ca.vec(after - following),
@@ -159,8 +161,8 @@ def _fatrop_solver(intervals: int, substeps: int, tolerance: float):
     W = ca.SX.sym("w", 6 * intervals + 4)
     p = ca.SX.sym("p", 19)
     stages = ca.reshape(W[:6 * intervals], 6, intervals)
-    mapped = ca.horzcat(*[stage(stages[:, k], p[6:]) for k in range(intervals)])
-    g = _structured_constraints(ca, W, mapped, p, intervals)
+    following = ca.horzcat(*[stage(stages[:, k], p[6:]) for k in range(intervals)])
+    g = _structured_constraints(ca, W, following, p, intervals)
     return ca.nlpsol("transcription", "fatrop", {"x": W, "f": W[3], "g": g, "p": p},
                      {"print_time": False, "structure_detection": "auto",
                       "equality": [True] * g.numel(),
@@ -181,7 +183,7 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     """The NLP of the ``"standard"`` layout for IPOPT, exact derivatives from one interval's.
 
     The variables are those of :func:`_transcription_solver` (X, U, T), so
-    IPOPT takes the same steps. The Jacobian of the constraints and the
+    IPOPT takes the same steps (to rounding). The Jacobian of the constraints and the
     Hessian of the Lagrangian (the objective T is linear and the gap
     x_{k+1} − F(x_k, u_k, T) is nonlinear in (x_k, u_k, T) alone) are the
     interval's Jacobian of F and Hessian of −μ_kᵀF, mapped over the intervals
@@ -257,6 +259,7 @@ def _structured_point(U, X, T):
 
 
 def _structured_bounds(intervals: int, u_max: float):
+    """Bounds in fatrop's layout: |u| <= u_max on every stage, T_0 >= 1e-9."""
     n = 6 * intervals + 4
     lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
     for j in (4, 5):
@@ -386,7 +389,8 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
             return ipopt(solver, U, X, T, parameters)
     else:
         fatrop = _fatrop_solver(intervals, substeps, float(tolerance)) if shared else None
-        fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
+        if fatrop is not None:
+            fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
 
         def run(U, X, T):
             note = ""
@@ -395,7 +399,7 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
                            np.concatenate([ends, q]))
                 if fatrop.stats()["success"]:
                     return ("fatrop: Solve_Succeeded",) + _structured_answer(w, intervals)
-                note = f"fatrop: {fatrop.stats()['return_status']}, then IPOPT: "
+                note = f"fatrop: {_fatrop_status(fatrop.stats())}, then IPOPT: "
             # Built only when needed (lru_cache): fatrop solves nearly every small grid.
             stagewise = _stagewise_solver(intervals, substeps, float(tolerance),
                                           tuple(q[:12].tolist()))
@@ -419,7 +423,21 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
                          runs=tuple(runs), solve_time=elapsed)
 
 
+_FATROP_STATUS = ("Success", "MaxIterExceeded", "StopAtTinyStep", "StopAtAcceptablePoint",
+                  "LocalInfeasibility", "FeasiblePointFound", "DivergingIterates",
+                  "ErrorInStepComputation", "InvalidOption", "InternalError")
+"""fatrop's return flags, in order (CasADi reports the number)."""
+
+
+def _fatrop_status(stats) -> str:
+    flag = stats.get("return_status")
+    if isinstance(flag, (int, np.integer)) and 0 <= flag < len(_FATROP_STATUS):
+        return _FATROP_STATUS[flag]
+    return f"return flag {flag}"
+
+
 def _solve(solver, w0, lower, upper, parameters) -> NDArray:
+    """The solver's primal answer from ``w0`` (bounds, g = 0, parameters)."""
     solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0, p=parameters)
     return np.asarray(solution["x"]).ravel()
 
