@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import event, given, note, settings
+from hypothesis import event, example, given, note, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from somersault import UnreachableTargetError, plan, simulate
+from somersault import Body, UnreachableTargetError, plan, simulate
 from somersault.dynamics import body_rate
 
 from .strategies import bodies, dive_problems, momenta
@@ -65,8 +65,43 @@ def _plan_or_none(problem, modulo_2pi=False):
         return None
 
 
+def _simulated(body, x0, p, momentum):
+    """The independent simulation, as accurate as DOP853 allows (rtol 3e-14, atol 1e-16).
+
+    At the default rtol (1e-13) its own error adds up over long motions: on
+    the 28.9 s motion below (a slow drift, P0 = -5) it misses by 3.3e-8 rad,
+    at 3e-14 by 8e-12. On a 71.6 s motion (joints travelling 250 rad), rtol 3e-14 with
+    atol 1e-15 misses by 2.2e-8 rad, with atol 1e-16 by 2.9e-12: the plans land, the
+    simulation at its default tolerances cannot tell to 1e-8 over such motions.
+    """
+    return simulate(body, x0, p, momentum=momentum, rtol=3e-14, atol=1e-16)
+
+
+def _landing_tolerance(result) -> float:
+    """1e-8 rad, plus 1e-10 of the largest angle the motion reaches.
+
+    Double-precision integration over ~10⁴ steps resolves an angle to about
+    1e-10 of its size: on a 115.7 s motion (Hypothesis, seed 25) θ reaches
+    300 rad and the plan and its simulation differ by 1.2e-8 rad (4e-11 of
+    it). Motions of a few turns keep 1e-8 to within a few percent.
+    """
+    return 1e-8 + 1e-10 * float(np.max(np.abs(result.x)))
+
+
+LONG_SLOW_MOTION = (  # found by Hypothesis in a fresh clone (no example database)
+    Body(M=68.875, m1=27.3984375, m2=37.70511424905145, l1=0.5, l2=0.728998783454633,
+         r=0.20949369793983108, J=3.0, J1=0.015625, J2=0.0),
+    (-0.7987731507113939, -0.5803515301248303, 0.5), (0.0, 0.001953125, -4.5),
+    9.706412279866257, -5.0)
+LONG_SPINNING_JOINTS = (  # found by Hypothesis (seed 25): 71.6 s, the joints travel 250 rad
+    Body(M=5.0, m1=7.0, m2=18.0, l1=1.125, l2=1.40625, r=0.333984375, J=1.0, J1=1.0,
+         J2=0.4375), (-1.5, 1.40625, 0.0), (0.0, 0.0, 10.0), 7.0, 5.0)
+
+
 @settings(max_examples=150)
 @given(problem=dive_problems())
+@example(problem=LONG_SLOW_MOTION)
+@example(problem=LONG_SPINNING_JOINTS)
 def test_every_plan_that_exists_lands_on_its_target_in_simulation(problem):
     p = _plan_or_none(problem)
     if p is None:
@@ -74,9 +109,9 @@ def test_every_plan_that_exists_lands_on_its_target_in_simulation(problem):
     body, x0, target, u_max, momentum = problem
     note(f"plan: {p}")
     event(f"region {p.region}, order {p.sequence}")
-    result = simulate(body, x0, p, momentum=momentum)
-    assert np.max(np.abs(result.final_error)) <= 1e-8
-    np.testing.assert_allclose(p.x(result.t), result.x, rtol=0, atol=1e-8)
+    result = _simulated(body, x0, p, momentum)
+    assert np.max(np.abs(result.final_error)) <= _landing_tolerance(result)
+    np.testing.assert_allclose(p.x(result.t), result.x, rtol=0, atol=_landing_tolerance(result))
     # Bang-bang throughout: every input is at ±u_max (or 0 in an empty phase 1).
     assert np.all(np.isin(np.abs(result.u), [0.0, u_max]))
 
@@ -92,6 +127,7 @@ def test_eta2_agrees_with_root_finding_on_eq_34(problem):
 
 @settings(max_examples=60)
 @given(problem=dive_problems())
+@example(problem=LONG_SLOW_MOTION)
 def test_modulo_2pi_always_plans_and_lands(problem):
     p = _plan_or_none(problem, modulo_2pi=True)
     body, x0, target, u_max, momentum = problem
@@ -99,8 +135,8 @@ def test_modulo_2pi_always_plans_and_lands(problem):
     fixed = _plan_or_none(problem)
     if fixed is not None:
         assert p.T <= fixed.T + 1e-12
-    result = simulate(body, x0, p, momentum=momentum)
-    assert np.max(np.abs(result.final_error)) <= 1e-8
+    result = _simulated(body, x0, p, momentum)
+    assert np.max(np.abs(result.final_error)) <= _landing_tolerance(result)
 
 
 @settings(max_examples=60)

@@ -199,7 +199,8 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
                               ca.vertcat(ca.DM(coefficients), q12), substeps)
     jacobian = ca.jacobian(following, z)
     hessian = ca.triu(ca.hessian(-ca.dot(mu, following), z)[0])
-    nonzeros = lambda matrix: ca.vertcat(*[matrix.nz[i] for i in range(matrix.nnz())])  # noqa: E731
+    def nonzeros(matrix):
+        return ca.vertcat(*[matrix.nz[i] for i in range(matrix.nnz())])
     h_rows, h_cols = np.array(hessian.sparsity().row()), np.array(hessian.sparsity().get_col())
     corner = (h_rows == 5) & (h_cols == 5)  # T-T: every interval adds to one entry
     h_nz = nonzeros(hessian)
@@ -378,7 +379,8 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
         w = _solve(solver, w0, lower, upper, parameters)
         return (solver.stats()["return_status"], float(w[-1]),
-                w[n_x:n_x + 2 * intervals].reshape(intervals, 2), w[:n_x].reshape(intervals + 1, 3))
+                w[n_x:n_x + 2 * intervals].reshape(intervals, 2),
+                w[:n_x].reshape(intervals + 1, 3))
 
     if formulation == "standard":
         solver = _transcription_solver(intervals, substeps, float(tolerance),
