@@ -339,6 +339,19 @@ def test_the_structured_and_standard_formulations_agree_on_a_fine_grid():
     np.testing.assert_allclose(fine[0].x, fine[1].x, atol=1e-10)
 
 
+def test_a_guess_fatrop_does_not_solve_is_solved_by_ipopt(nam2003, monkeypatch):
+    """fatrop stopped at its iteration limit: IPOPT reruns the guess, to the standard answer."""
+    from somersault.planners.time_optimal import transcription as module
+
+    monkeypatch.setattr(module, "FATROP_ITERATIONS", 2)
+    arguments = dict(u_max=4.0, momentum=70.0, intervals=8, guesses=1, tolerance=1e-10)
+    rerun = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, **arguments)
+    assert rerun.status == "fatrop: MaxIterExceeded, then IPOPT: Solve_Succeeded"
+    standard = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, formulation="standard",
+                          **arguments)
+    assert rerun.T == pytest.approx(standard.T, rel=1e-9)
+
+
 def test_fatrops_layout_round_trips():
     from somersault.planners.time_optimal import transcription as module
 

@@ -147,8 +147,12 @@ def _structured_constraints(ca, W, following, p, intervals: int):
                       W[6 * intervals:6 * intervals + 3] - p[3:6])
 
 
+FATROP_ITERATIONS = 3000
+"""fatrop's iteration limit on the basin search's grids (beyond it IPOPT reruns the guess)."""
+
+
 @lru_cache(maxsize=4)
-def _fatrop_solver(intervals: int, substeps: int, tolerance: float):
+def _fatrop_solver(intervals: int, substeps: int, tolerance: float, iterations: int):
     """The ``"structured"`` NLP of a small grid for fatrop, for every body (SX).
 
     Parameters ``(x0, target, q)`` with the 13 numbers of
@@ -166,7 +170,7 @@ def _fatrop_solver(intervals: int, substeps: int, tolerance: float):
     return ca.nlpsol("transcription", "fatrop", {"x": W, "f": W[3], "g": g, "p": p},
                      {"print_time": False, "structure_detection": "auto",
                       "equality": [True] * g.numel(),
-                      "fatrop": {"print_level": 0, "max_iter": 3000, "tol": tolerance}})
+                      "fatrop": {"print_level": 0, "max_iter": iterations, "tol": tolerance}})
 
 
 def _block_sparsity(ca, rows, cols, shape):
@@ -390,7 +394,8 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         def run(U, X, T):
             return ipopt(solver, U, X, T, parameters)
     else:
-        fatrop = _fatrop_solver(intervals, substeps, float(tolerance)) if shared else None
+        fatrop = _fatrop_solver(intervals, substeps, float(tolerance),
+                                FATROP_ITERATIONS) if shared else None
         if fatrop is not None:
             fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
 
