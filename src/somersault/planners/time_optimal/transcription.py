@@ -54,9 +54,9 @@ class Transcription:
 SHARED_STEPS = 64
 """RK4 steps (intervals × substeps) up to which one transcription NLP serves every body.
 
-Such a grid (the basin search's) takes the body's γ
-coefficients as parameters and is expanded into scalar expressions (SX),
-built once per process: with the ``"structured"`` formulation for fatrop
+Such a grid (the basin search's) takes the body's γ coefficients as
+parameters and is expanded into scalar expressions (SX), built once per
+process: with the ``"structured"`` formulation for fatrop
 (65 ms for 8 intervals of two steps), with the ``"standard"`` one for IPOPT
 (80 ms; 190 ms for 32 intervals), where it solves in about 0.75 of the time
 of a body's own NLP. On finer grids the coefficients are numbers built into
