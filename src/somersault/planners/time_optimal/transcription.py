@@ -399,6 +399,13 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         if fatrop is not None:
             fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
 
+        def stagewise():
+            return _stagewise_solver(intervals, substeps, float(tolerance),
+                                     tuple(q[:12].tolist()))
+
+        if fatrop is None:
+            stagewise()  # built before the runs are timed, as the standard NLP is
+
         def run(U, X, T):
             note = ""
             if fatrop is not None:
@@ -407,10 +414,8 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
                 if fatrop.stats()["success"]:
                     return ("fatrop: Solve_Succeeded",) + _structured_answer(w, intervals)
                 note = f"fatrop: {_fatrop_status(fatrop.stats())}, then IPOPT: "
-            # Built only when needed (lru_cache): fatrop solves nearly every small grid.
-            stagewise = _stagewise_solver(intervals, substeps, float(tolerance),
-                                          tuple(q[:12].tolist()))
-            status, *answer = ipopt(stagewise, U, X, T, np.concatenate([ends, q[12:]]))
+            # On a small grid built only when fatrop fails (lru_cache keeps it).
+            status, *answer = ipopt(stagewise(), U, X, T, np.concatenate([ends, q[12:]]))
             return (note + status, *answer)
 
     runs, best = [], None
