@@ -100,6 +100,15 @@ def _rk4_interval(ca, state, u, h, gamma_q, substeps: int):
     return state
 
 
+def _standard_constraints(ca, X, following, p):
+    """g of the standard layout: start (3), each interval's gap (3), end (3)."""
+    return ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
+
+
+def _ipopt_options(tolerance: float) -> dict:
+    return {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": tolerance}
+
+
 @lru_cache(maxsize=16)
 def _transcription_solver(intervals: int, substeps: int, tolerance: float,
                           coefficients: tuple[float, ...] | None):
@@ -124,12 +133,11 @@ def _transcription_solver(intervals: int, substeps: int, tolerance: float,
     p = ca.MX.sym("p", 6 + q.numel())
     h_all = ca.repmat(T / (intervals * substeps), 1, intervals)
     following = step.map(intervals)(X[:, :-1], U, h_all, ca.repmat(p[6:], 1, intervals))
-    constraints = ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
     return ca.nlpsol("transcription", "ipopt",
-                     {"x": ca.veccat(X, U, T), "f": T, "g": constraints, "p": p},
+                     {"x": ca.veccat(X, U, T), "f": T,
+                      "g": _standard_constraints(ca, X, following, p), "p": p},
                      {"print_time": False, "expand": coefficients is None,
-                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
-                                "tol": tolerance}})
+                      "ipopt": _ipopt_options(tolerance)})
 
 
 def _stage(ca, intervals: int, substeps: int, gamma_q):
@@ -187,8 +195,8 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     """The NLP of the ``"standard"`` layout for IPOPT, exact derivatives from one interval's.
 
     The variables are those of :func:`_transcription_solver` (X, U, T), so
-    IPOPT takes the same steps (to rounding). The Jacobian of the constraints and the
-    Hessian of the Lagrangian (the objective T is linear and the gap
+    IPOPT takes the same steps (to rounding). The Jacobian of the constraints
+    and the Hessian of the Lagrangian (the objective T is linear and the gap
     x_{k+1} − F(x_k, u_k, T) is nonlinear in (x_k, u_k, T) alone) are the
     interval's Jacobian of F and Hessian of −μ_kᵀF, mapped over the intervals
     and put in place by one fixed permutation of their nonzeros (the
@@ -203,14 +211,12 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
                               ca.vertcat(ca.DM(coefficients), q12), substeps)
     jacobian = ca.jacobian(following, z)
     hessian = ca.triu(ca.hessian(-ca.dot(mu, following), z)[0])
-    def nonzeros(matrix):
-        return ca.vertcat(*[matrix.nz[i] for i in range(matrix.nnz())])
     h_rows, h_cols = np.array(hessian.sparsity().row()), np.array(hessian.sparsity().get_col())
     corner = (h_rows == 5) & (h_cols == 5)  # T-T: every interval adds to one entry
-    h_nz = nonzeros(hessian)
+    h_nz = ca.vertcat(*hessian.nonzeros())
     stage = ca.Function("stage", [x, u, T, q12], [following])
     stage_jacobian = ca.Function("stage_jacobian", [x, u, T, q12],
-                                 [following, nonzeros(jacobian)])
+                                 [following, ca.vertcat(*jacobian.nonzeros())])
     stage_hessian = ca.Function("stage_hessian", [x, u, T, mu, q12], [
         h_nz[np.flatnonzero(~corner).tolist()], ca.sum1(h_nz[np.flatnonzero(corner).tolist()])])
 
@@ -221,9 +227,6 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     X, U = ca.reshape(W[:n_x], 3, N + 1), ca.reshape(W[n_x:-1], 2, N)
     arguments = (X[:, :-1], U, ca.repmat(W[-1], 1, N))
     drift = ca.repmat(p[6], 1, N)
-
-    def constraints(following):
-        return ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
 
     # Global index of each of an interval's (x, u, T), interval k in row k.
     k = np.arange(N)[:, None]
@@ -236,7 +239,7 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     J_sparsity, J_order = _block_sparsity(ca, rows, cols, (n_g, n_w))
     following, J_stage = stage_jacobian.map(N)(*arguments, drift)
     J_values = ca.vertcat(ca.DM.ones(3), -ca.vec(J_stage), ca.DM.ones(3 * N + 3))
-    jac_g = ca.Function("jac_g", [W, p], [constraints(following),
+    jac_g = ca.Function("jac_g", [W, p], [_standard_constraints(ca, X, following, p),
                                          ca.sparsity_cast(J_values[J_order], J_sparsity)],
                         ["x", "p"], ["g", "jac_g_x"])
     rows = np.concatenate([index[:, h_rows[~corner]].ravel(), [n_w - 1]])
@@ -248,12 +251,10 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     hess_lag = ca.Function("hess_lag", [W, p, lam_f, lam_g],
                            [ca.sparsity_cast(H_values[H_order], H_sparsity)],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
-    g = constraints(stage.map(N)(*arguments, drift))
+    g = _standard_constraints(ca, X, stage.map(N)(*arguments, drift), p)
     return ca.nlpsol("transcription", "ipopt", {"x": W, "f": W[-1], "g": g, "p": p},
                      {"print_time": False, "calc_lam_p": False, "jac_g": jac_g,
-                      "hess_lag": hess_lag,
-                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
-                                "tol": tolerance}})
+                      "hess_lag": hess_lag, "ipopt": _ipopt_options(tolerance)})
 
 
 def _structured_point(U, X, T):
