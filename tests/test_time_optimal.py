@@ -420,6 +420,101 @@ def test_a_doubly_singular_arc_is_read_as_a_rest():
     assert np.max(np.abs(fastest.final_error)) <= 1e-7
 
 
+HELD_TUCK = (  # 3 somersaults at P0 +201: a rest entered along a singular curve
+    somersault.Body(M=68.71312204195286, m1=5.72003229884704, m2=17.404712276557987,
+                    l1=0.4901260244437211, l2=0.8933346617672769, r=0.19933221075076807,
+                    J=1.0237468868741197, J1=0.0, J2=0.36156671527837075),
+    (-0.6150730100633353, 0.8558113694890488, -2.227640809336115),
+    (0.04186119013381101, -0.2555580012408707, 16.621915112202643), 7.53622757678588,
+    201.27472330733494)
+REST_ONE_JOINT_FIRST = (  # 2 somersaults at P0 -148: a rest the grid enters from a bang arc
+    somersault.Body(M=52.97578993031224, m1=4.317491347672, m2=19.223301671286226,
+                    l1=0.6880212751078527, l2=0.8843040821038304, r=0.10760644689490918,
+                    J=1.3757221417463714, J1=0.0, J2=0.0),
+    (0.7256184698374695, 0.5942538256922594, -1.1704225101585426),
+    (-0.2966896468205402, 0.21348732539052429, -13.736793124517716), 7.530482879607673,
+    -147.84749052198)
+
+
+def test_a_rest_entered_along_a_singular_curve_is_well_posed():
+    """One entry condition of the rest, not two: IPOPT converges, and the other holds too.
+
+    The rest point lies on the arriving arc's singular curve, so ∇γ1 = 0
+    there is one condition along it; the refinement imposes ∇γ1 · ψ̇ = 0
+    only. Its equalities' Jacobian has full rank at the answer, and the
+    answer still rests where ∇γ1 = 0 and the curl of γ vanishes (one of
+    γ's symmetric postures, ψ1 and ψ2 multiples of π).
+    """
+    from somersault.planners.time_optimal._model import symbolic_model
+    from somersault.planners.time_optimal.refinement import _shooting
+
+    body, x0, target, u_max, momentum = HELD_TUCK
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    kinds = [arc.kind for arc in fastest.arcs]
+    rest = kinds.index(("0", "0"))
+    assert kinds[rest - 1].count("singular") == 1
+    assert fastest.refinement_status.startswith("Solve_Succeeded")
+    structure = [(tuple("S" if k == "singular" else k for k in arc.kind), arc.duration)
+                 for arc in fastest.arcs]
+    ca = pytest.importorskip("casadi")
+    durations, equalities, _ = _shooting(body, x0, fastest.target, structure, u_max=u_max,
+                                         momentum=momentum)
+    jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
+        [duration for _, duration in structure]))
+    singular_values = np.linalg.svd(jacobian, compute_uv=False)
+    assert jacobian.shape[0] == 3 + 1 + 1 + 1  # end; (-,S) entry; the rest's one; (S,-) entry
+    assert singular_values[-1] > 1e-3 * singular_values[0]
+    psi = fastest.x(fastest.arcs[rest].t_start)[:2]
+    model = symbolic_model(body, momentum)
+    assert np.max(np.abs(np.asarray(model.drift_gradient(psi)))) < 1e-7
+    np.testing.assert_allclose(np.sin(psi), 0.0, atol=1e-7)
+    assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
+def test_a_rest_the_grid_enters_one_joint_first_gets_its_singular_arc():
+    """A (+,S) arc before the rest, shorter than the grid resolves: exact, and faster."""
+    from somersault.planners.time_optimal import refine_piecewise
+
+    body, x0, target, u_max, momentum = REST_ONE_JOINT_FIRST
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    structure = detect_structure(fastest.transcription, u_max)
+    kinds = [kinds for kinds, _ in structure]
+    assert kinds[kinds.index(("0", "0")) - 1] == ("+", "+")  # as the grid reads it
+    assert "a rest entered along a singular arc" in fastest.refinement_status
+    assert fastest.singular_arcs == "law"
+    arcs = [arc.kind for arc in fastest.arcs]
+    assert arcs[arcs.index(("0", "0")) - 1] == ("+", "singular")
+    entering = fastest.arcs[arcs.index(("0", "0")) - 1]
+    assert entering.duration < 2.5 * fastest.transcription.T / fastest.transcription.intervals
+    # Piecewise constant rates on the grid's reading are slower.
+    free = refine_piecewise(body, x0, target, structure, fastest.transcription, u_max=u_max,
+                            momentum=momentum)
+    assert fastest.T < free.durations.sum()
+    assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
+def test_rests_entered_one_joint_first_are_found_on_a_grid():
+    from types import SimpleNamespace
+
+    from somersault.planners.time_optimal.structure import rest_entered_singular
+
+    u_max, n = 2.0, 20
+    u = np.zeros((n, 2))
+    u[:10] = [u_max, -u_max]
+    u[9, 1] = 0.7  # joint 2 leaves its bound an interval before joint 1
+    grid = SimpleNamespace(T=1.0, intervals=n, u=u)
+    structure = [(("+", "-"), 0.5), (("0", "0"), 0.5)]
+    assert rest_entered_singular(structure, grid, u_max) == [
+        (("+", "-"), pytest.approx(0.45)), (("+", "S"), pytest.approx(0.05)),
+        (("0", "0"), 0.5)]
+    u[9, 1] = -u_max  # both leave together: nothing to insert
+    assert rest_entered_singular(structure, grid, u_max) is None
+    u[8, 0] = 0.3  # joint 1 two intervals first
+    assert rest_entered_singular(structure, grid, u_max)[:2] == [
+        (("+", "-"), pytest.approx(0.4)), (("S", "-"), pytest.approx(0.1))]
+    assert rest_entered_singular([(("+", "-"), 1.0)], grid, u_max) is None  # no rest
+
+
 def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     """Without the blip the refinement converges, and is as fast as with it (to 1e-12)."""
     from somersault.planners.time_optimal import refine

@@ -79,7 +79,8 @@ from .._registry import register
 from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import build_arcs, refine, refine_piecewise, refine_without_blips, sub_arcs
-from .structure import detect_structure, merged, structure_of, structure_text
+from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
+                        structure_text)
 from .transcription import Transcription, transcribe
 
 __all__ = [
@@ -457,6 +458,14 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
                                       "read as rests")
         except OptimizationError as error:
             failures.append(f"read as rests: {error}")
+    entered = rest_entered_singular(structure, transcription, u_max)
+    if entered is not None:
+        try:
+            law = refine(body, x0, target, entered, u_max=u_max, momentum=momentum)
+            yield dataclasses.replace(law, status=f"{law.status}; a rest entered along a "
+                                      "singular arc")
+        except OptimizationError as error:
+            failures.append(f"a rest entered along a singular arc: {error}")
     try:
         without = refine_without_blips(body, x0, target, structure,
                                        transcription.T / transcription.intervals,

@@ -154,9 +154,27 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
     durations = ca.MX.sym("durations", len(kinds))
     state = ca.MX(ca.DM(np.asarray(x0, float)))
     entry, bounds_rate = [], []
+    arriving = None  # the joint rates at the end of an arc with one singular joint
     for index, (arc_kinds, guess) in enumerate(structure):
         tau = durations[index]
         free = free_joints(arc_kinds)
+        came_with, arriving = arriving, None
+        if arc_kinds == ("0", "0"):
+            # A rest where γ1 is stationary (∇γ1 = 0 at its entry): the joints
+            # held, the body turns at the constant drift γ1(ψ).
+            gradient = model.drift_gradient(state[:2])
+            # Entered from an arc with one singular joint j, the rest point lies on
+            # that arc's singular curve g_j = ∂γ1/∂ψ_j ± curl·u_other = 0, so the
+            # curl vanishes there too (as at γ's symmetric postures, ψ1, ψ2 in
+            # {0, π}, where every first derivative of γ does). Along the curve
+            # ∇γ1 = 0 is then one condition, not two: imposing both makes the
+            # constraints' Jacobian singular at the answer, and IPOPT creeps to
+            # its acceptable level (20-60 iterations on the benchmark's two
+            # rests against 7-11). Kept: γ1 stationary along the arriving path,
+            # ∇γ1 · ψ̇ = 0, whose rate ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
+            entry.append(gradient if came_with is None else ca.dot(gradient, came_with))
+            state = ca.vertcat(state[0], state[1], state[2] + tau * model.gammas(state[:2])[0])
+            continue
         if not free:
             rate = np.array([u_max if k == "+" else -u_max for k in arc_kinds])
             nodes, weights = composite_rule(panel_count(body, u_max, 1.5 * guess + 1e-3))
@@ -180,6 +198,10 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
                                              ca.DM.zeros(len(free), substeps + 1))
         bounds_rate.append(ca.vec(rates))
         state = trajectory[:, -1]
+        if len(free) == 1:
+            arriving = ca.MX(ca.DM([u_max if k == "+" else -u_max if k == "-" else 0.0
+                                    for k in arc_kinds]))
+            arriving[free[0]] = rates[0, -1]
     equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
     return durations, equalities, ca.vertcat(*bounds_rate)
 

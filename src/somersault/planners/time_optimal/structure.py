@@ -7,7 +7,7 @@ from numpy.typing import NDArray
 
 from .transcription import Transcription
 
-__all__ = ["detect_structure", "structure_of", "merged", "structure_text"]
+__all__ = ["detect_structure", "structure_of", "merged", "structure_text", "rest_entered_singular"]
 
 
 BLIP = 0.5
@@ -117,6 +117,56 @@ def structure_of(edges: NDArray, u: NDArray, u_max: float, *, tolerance: float =
         structure.append([kinds, b - a])
     shortest = 3.5 * float(np.median(np.diff(edges)))  # up to three intervals
     return merged(_without_singular_fragments(merged(structure), shortest))
+
+
+def rest_entered_singular(structure, transcription: Transcription, u_max: float, *,
+                          tolerance: float = 1e-3):
+    """The structure with a singular arc before each rest the grid enters one joint first.
+
+    A rest (both joints still, at a stationary point of γ1) entered from a bang
+    arc is reached with both joints at their bounds up to the last moment.
+    When the grid shows one joint leaving its bound before the other, the
+    answer usually enters the rest along that joint's singular curve (the
+    rest point, where the curl of γ vanishes, lies on every singular curve),
+    on an arc shorter than the few intervals :func:`structure_of` absorbs
+    into a neighbour (2 somersaults at P0 −148 of the benchmark: 15 ms, two
+    intervals of its grid). Such an arc is inserted, its initial duration the
+    time from the first joint leaving its bound to the rest.
+
+    Returns
+    -------
+    list of ((str, str), float) or None
+        The structure with the arcs inserted, or None if no rest is entered
+        from a bang arc one joint first.
+    """
+    edges = np.linspace(0.0, transcription.T, transcription.intervals + 1)
+    width = transcription.T / transcription.intervals
+    out, t, changed = [], 0.0, False
+    for index, (kinds, duration) in enumerate(structure):
+        following = structure[index + 1][0] if index + 1 < len(structure) else None
+        t_end = t + duration
+        if following == ("0", "0") and all(k in "+-" for k in kinds) and duration > 2 * width:
+            # When each joint leaves its bound: the end of its run of bound
+            # values that holds the arc's middle.
+            leaves = []
+            for j in (0, 1):
+                bound = u_max if kinds[j] == "+" else -u_max
+                at = np.abs(transcription.u[:, j] - bound) <= tolerance * u_max
+                i = min(int(0.5 * (t + t_end) / width), transcription.intervals - 1)
+                while i < transcription.intervals and at[i]:
+                    i += 1
+                leaves.append(float(edges[i]))
+            first = int(np.argmin(leaves))
+            lead = min(t_end - leaves[first], duration - width)
+            if leaves[1 - first] - leaves[first] >= 0.5 * width and lead > 0.0:
+                entering = tuple("S" if j == first else kinds[j] for j in (0, 1))
+                out += [(kinds, duration - lead), (entering, lead)]
+                changed = True
+                t = t_end
+                continue
+        out.append((kinds, duration))
+        t = t_end
+    return out if changed else None
 
 
 def merged(structure):
