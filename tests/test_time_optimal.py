@@ -529,6 +529,47 @@ def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     assert np.max(np.abs(fastest.final_error)) <= 1e-7
 
 
+@pytest.mark.parametrize("case, wanted", [("BLURRED_ENTRY", False), ("SHORT_BANG_ARC", True)])
+def test_an_arc_held_at_zero_length_gives_its_insertion_derivative(case, wanted):
+    """Held at zero: the answer without the arc, and IPOPT's bound multiplier is −(1 + J_τᵀν).
+
+    Checked against the structure refined without the arc, and the derivative
+    against the whole Jacobian (CasADi's) of the end and entry conditions and
+    of the singular rates at their bound, with the least-squares multipliers
+    of the kept arcs: about zero for the unwanted blip, clearly negative for
+    the needed short arc (whose answer has a singular rate at its bound: the
+    equalities alone give −1.5e-3 instead of −1.9e-2).
+    """
+    ca = pytest.importorskip("casadi")
+    from somersault.planners.time_optimal import refine
+    from somersault.planners.time_optimal.refinement import _multipliers, _shooting
+
+    body, x0, target, u_max, momentum = globals()[case]
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    structure = detect_structure(fastest.transcription, u_max)
+    interval = fastest.transcription.T / fastest.transcription.intervals
+    [short] = [i for i, (kinds, duration) in enumerate(structure) if 0 < i < len(structure) - 1
+               and "S" not in kinds and duration < 3 * interval]
+    held = refine(body, x0, target, structure, u_max=u_max, momentum=momentum, held=(short,))
+    kept = [i for i in range(len(structure)) if i != short]
+    without = refine(body, x0, target, [structure[i] for i in kept], u_max=u_max,
+                     momentum=momentum)
+    assert held.durations[short] == 0.0
+    np.testing.assert_allclose(held.durations[kept], without.durations, atol=1e-10)
+    durations, equalities, rates = _shooting(body, x0, target, structure, u_max=u_max,
+                                             momentum=momentum)
+    jacobian, values, rate_jacobian = (np.asarray(v) for v in ca.Function(
+        "j", [durations], [ca.jacobian(equalities, durations), rates,
+                           ca.jacobian(rates, durations)])(held.durations))
+    active = np.abs(np.abs(values.ravel()) - u_max) < 1e-7
+    assert active.sum() == (1 if wanted else 0)
+    jacobian = np.vstack([jacobian, rate_jacobian[active]])
+    derivative = 1.0 + jacobian[:, short] @ _multipliers(jacobian[:, kept])
+    assert (derivative < -1e-4) if wanted else (abs(derivative) < 1e-6)
+    assert -held.duration_multipliers[short] == pytest.approx(derivative, rel=1e-6, abs=1e-10)
+    np.testing.assert_allclose(held.duration_multipliers[kept], 0.0, atol=1e-8)
+
+
 def test_a_wanted_short_arc_is_kept():
     """Read as a blip (on a grid taken twice as coarse), a needed arc fails the KKT test."""
     from somersault.planners.time_optimal import refine

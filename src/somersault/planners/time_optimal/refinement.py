@@ -57,9 +57,12 @@ class Refined:
     solve_time: float
     singular: str  # "law" or "piecewise"
     controls: tuple[NDArray | None, ...]  # per arc, "piecewise": (pieces, free joints) rates
+    # Per arc, -∂L/∂τ at the answer (IPOPT's multipliers of the duration bounds; law only)
+    duration_multipliers: NDArray | None = None
 
 
-def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) -> Refined:
+def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
+           held: tuple[int, ...] = ()) -> Refined:
     """Switching-time optimisation over the exact piecewise dynamics (see the module docstring).
 
     Single shooting over the arcs: the variables are the arcs' durations; on
@@ -71,6 +74,10 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     ----------
     structure : list of ((str, str), float)
         Arcs' kinds and initial durations (s), as from :func:`detect_structure`.
+    held : tuple of int
+        Arcs held at zero length (their ``duration_multipliers`` are then
+        −∂L/∂τ of inserting them). An answer with such arcs is never
+        projected (:func:`_projected` moves every duration).
 
     Raises
     ------
@@ -87,6 +94,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
                                 f"too few for its {n_equal} end and entry conditions")
     start = time.perf_counter()
     guess = np.array([d for _, d in structure])
+    upper = np.full(len(kinds), np.inf)
+    upper[list(held)] = guess[list(held)] = 0.0
     # The singular laws' rates usually stay well inside ±u_max: solve without
     # those bounds (fewer constraints, faster convergence) and impose them
     # only if the answer breaks them.
@@ -100,12 +109,13 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
                                       "max_iter": MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
                                       "hessian_approximation": "limited-memory"}})
-        solution = solver(x0=guess, lbx=0.0, ubx=np.inf,
+        solution = solver(x0=guess, lbx=0.0, ubx=upper,
                           lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
                           ubg=np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)]))
         status = solver.stats()["return_status"]
         found = np.asarray(solution["x"]).ravel()
         multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
+        bound_multipliers = np.asarray(solution["lam_x"]).ravel()
         if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
             # A stalled solve is projected; if that fails too (the iterate is
             # far from the constraints, or the projection breaks the rate
@@ -115,7 +125,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
             # more slowly).
             why = ""
             projected = None
-            if status == "Maximum_Iterations_Exceeded":
+            if status == "Maximum_Iterations_Exceeded" and not held:
                 ends = ca.Function("ends", [durations],
                                    [equalities, ca.jacobian(equalities, durations), rates])
                 projected, why = _projected(ends, found, u_max)
@@ -124,6 +134,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
                                         f"not converge: IPOPT status {status!r} for the "
                                         f"structure {structure_text(kinds)}{why}")
             found, multipliers = projected
+            bound_multipliers = None
             status = (f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions, "
                       f"Newton in their null space")
         if bounded or not rates.numel() or _within(
@@ -133,7 +144,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float) 
     return Refined(durations=found, kinds=kinds, status=status,
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
                     solve_time=time.perf_counter() - start, singular="law",
-                    controls=(None,) * len(kinds))
+                    controls=(None,) * len(kinds), duration_multipliers=bound_multipliers)
 
 
 def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: float):
@@ -221,11 +232,12 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     of a chattering structure (refining without them first cost 0.2–0.4 s on
     the benchmark's two chattering cases, and the test below rejected them).
 
-    The structure without the blip is refined, and the answer kept only if
-    it is a Karush–Kuhn–Tucker point of the whole structure with the blip at
-    zero length (its bound active): with ν the least-squares multipliers of
-    the end and entry conditions on the kept arcs, the blip's derivative
-    ``∂L/∂τ = 1 + J_τᵀ ν`` must be >= −:data:`INSERTION_TOLERANCE` (a blip of
+    The whole structure is refined with the blip held at zero length (the
+    structure without it, in effect), and the answer kept only if it is a
+    Karush–Kuhn–Tucker point of the whole structure with the blip's bound
+    active: with ν the multipliers of the end and entry conditions, the
+    blip's derivative ``∂L/∂τ = 1 + J_τᵀ ν`` (IPOPT's multiplier of the
+    held bound, negated) must be >= −:data:`INSERTION_TOLERANCE` (a blip of
     length ε would shorten T by no more than that times ε).
 
     Returns
@@ -248,20 +260,12 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     if len(blips) != 1:
         return None
     blip = blips[0]
-    kept = [i for i in range(len(structure)) if i != blip]
-    refined = refine(body, x0, target, [structure[i] for i in kept], u_max=u_max,
-                     momentum=momentum)
-    ca = casadi_module()
-    durations, equalities, _ = _shooting(body, x0, target, structure, u_max=u_max,
-                                         momentum=momentum)
-    whole = np.zeros(len(structure))
-    whole[kept] = refined.durations
-    jacobian = np.asarray(ca.Function("jacobian", [durations],
-                                      [ca.jacobian(equalities, durations)])(whole))
-    if jacobian.shape[0] != 3 + refined.entry_multipliers.size:
-        return None  # without the blip an entry condition goes (after a rest): not comparable
-    multipliers = _multipliers(jacobian[:, kept])
-    derivative = float(1.0 + jacobian[:, blip] @ multipliers)
+    # The whole structure with the blip held at zero length: the answer is the
+    # refinement without it, and IPOPT's multiplier of the blip's bound is
+    # −∂L/∂τ = −(1 + J_τᵀν) of inserting it.
+    refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum,
+                     held=(blip,))
+    derivative = -float(refined.duration_multipliers[blip])
     if not derivative >= -INSERTION_TOLERANCE:  # NaN too
         return None
     return dataclasses.replace(
