@@ -704,3 +704,29 @@ def test_a_target_a_hair_ahead_along_the_drift(nam2003):
     drift = float(somersault.dynamics.body_rate(nam2003, x0, (0.0, 0.0), 70.0))
     assert nudge.T <= 1e-4 / drift * (1 + 1e-9)  # holding still would take this long
     assert np.max(np.abs(simulate(nam2003, x0, nudge, momentum=70.0).final_error)) <= 1e-7
+
+
+def test_numeric_functions_give_casadis_values(nam2003):
+    """Buffered evaluation = an ordinary call: vectors, matrices, several and sparse outputs."""
+    ca = pytest.importorskip("casadi")
+    from somersault.planners.time_optimal._model import NumericFunction, symbolic_model
+
+    model = symbolic_model(nam2003, 70.0)
+    variational = NumericFunction(model.variational)  # outputs (12,), (1, 3), (2, 3)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        x, Lam, u = rng.normal(size=3), rng.normal(size=(3, 3)), rng.normal(size=2)
+        expected = [np.asarray(v) for v in model.variational(x, Lam, u)]
+        got = variational(x, Lam.ravel(order="F"), u)
+        assert [g.shape for g in got] == [(12,), (1, 3), (2, 3)]
+        for g, e in zip(got, expected):
+            np.testing.assert_array_equal(g, e.reshape(g.shape))
+    y = ca.SX.sym("y", 2)
+    sparse = NumericFunction(ca.Function("s", [y], [ca.vertcat(y[0], ca.SX(1, 1), y[1] ** 2)]))
+    np.testing.assert_array_equal(sparse([2.0, 3.0]), [2.0, 0.0, 9.0])
+    first = sparse([1.0, 1.0])
+    sparse([5.0, 5.0])
+    np.testing.assert_array_equal(first, [1.0, 0.0, 1.0])  # each call returns its own array
+    with pytest.raises(ValueError, match="input 0 of f is not dense"):
+        z = ca.SX.sym("z", ca.Sparsity.lower(2))
+        NumericFunction(ca.Function("f", [z], [ca.sum1(z.nz[:])]))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -13,11 +14,56 @@ from ...body import Body
 from ...errors import require
 
 __all__ = ["casadi_module", "SymbolicModel", "symbolic_model", "gamma_coefficients",
-           "gamma_expression", "arc_rate", "free_joints", "arc_functions"]
+           "gamma_expression", "arc_rate", "free_joints", "arc_functions", "NumericFunction"]
 
 
 def casadi_module():
     return require("casadi", "optimal", "the time-optimal method")
+
+
+class NumericFunction:
+    """A CasADi Function as a NumPy callable for many small evaluations (ODE right-hand sides).
+
+    Through CasADi's ``Function.buffer()``: the arguments and results stay
+    in NumPy arrays bound once, so a call skips the conversions of an
+    ordinary call (about 1 µs instead of 35 µs for a singular-arc law). The
+    callable takes the inputs as array-likes (each flattened column-major to
+    its size) and returns a new array per output, 1-D for a column and
+    (rows, columns) otherwise; a tuple if there are several. Inputs must be
+    dense; sparse outputs are returned dense.
+    """
+
+    def __init__(self, function):
+        ca = casadi_module()
+        for i in range(function.n_in()):
+            if not function.sparsity_in(i).is_dense():
+                raise ValueError(f"NumericFunction: input {i} of {function.name()} is not dense")
+        if not all(function.sparsity_out(i).is_dense() for i in range(function.n_out())):
+            symbols = function.sx_in() if function.is_a("SXFunction") else function.mx_in()
+            function = ca.Function(f"{function.name()}_dense", symbols,
+                                   [ca.densify(out) for out in function.call(symbols)])
+        # The buffer points into the Function and the arrays: they live as long as it.
+        self._function = function
+        self._buffer, self._evaluate = function.buffer()
+        self._arguments = [np.zeros(function.numel_in(i)) for i in range(function.n_in())]
+        self._results = [np.zeros(function.numel_out(i)) for i in range(function.n_out())]
+        self._shapes = [(function.size1_out(i),) if function.size2_out(i) == 1
+                        else (function.size1_out(i), function.size2_out(i))
+                        for i in range(function.n_out())]
+        for i, array in enumerate(self._arguments):
+            self._buffer.set_arg(i, memoryview(array))
+        for i, array in enumerate(self._results):
+            self._buffer.set_res(i, memoryview(array))
+        self._lock = threading.Lock()  # the bound arrays are shared: one evaluation at a time
+
+    def __call__(self, *values):
+        with self._lock:
+            for array, value in zip(self._arguments, values, strict=True):
+                array[:] = np.ravel(value, order="F")
+            self._evaluate()
+            out = tuple(array.reshape(shape, order="F").copy()
+                        for array, shape in zip(self._results, self._shapes))
+        return out[0] if len(out) == 1 else out
 
 
 # -- the model in CasADi --------------------------------------------------------

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._model import symbolic_model
+from ._model import NumericFunction, symbolic_model
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import TimeOptimalPlan
@@ -98,13 +98,12 @@ def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers=(0.0, 0.0, 0.0)
                                hamiltonian=0.0, sign_violation=0.0, switch_residual=0.0,
                                singular_residual=0.0, entry_multipliers=entries, scale=1.0,
                                tolerance=tolerance, holds=True)
-    model = symbolic_model(plan.body, float(plan.momentum))
+    variational = NumericFunction(symbolic_model(plan.body, float(plan.momentum)).variational)
 
     def backwards(arc):
         def f(_, y):
-            rates, _, _ = model.variational(y[:3], y[3:].reshape(3, 3, order="F"),
-                                            arc.input(0.0, y[:3]))
-            return np.asarray(rates).ravel()
+            rates, _, _ = variational(y[:3], y[3:], arc.input(0.0, y[:3]))
+            return rates
         return f
 
     samples = []  # (t, u, arc, row of H − 1, rows of σ)
@@ -117,8 +116,8 @@ def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers=(0.0, 0.0, 0.0)
                              rtol=1e-10, atol=1e-12, t_eval=times)
         for t, state in zip(solution.t, solution.y.T):
             u = arc.input(t, state[:3])
-            _, h_row, s_rows = model.variational(state[:3], state[3:].reshape(3, 3, order="F"), u)
-            samples.append((t, u, arc, np.asarray(h_row).ravel(), np.asarray(s_rows)))
+            _, h_row, s_rows = variational(state[:3], state[3:], u)
+            samples.append((t, u, arc, h_row.ravel(), s_rows))
         y = solution.y[:, -1]
 
     def singular(kind: str) -> bool:

@@ -16,7 +16,8 @@ from ...body import Body
 from ...controls import Arc, joint_kind
 from ...errors import OptimizationError
 from ...quadrature import body_rotation, composite_rule, panel_count
-from ._model import arc_functions, arc_rate, casadi_module, free_joints, symbolic_model
+from ._model import (NumericFunction, arc_functions, arc_rate, casadi_module, free_joints,
+                     symbolic_model)
 from .structure import structure_text
 from .transcription import Transcription
 
@@ -89,9 +90,10 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     durations, equalities, rates = _shooting(body, x0, target, structure, u_max=u_max,
                                              momentum=momentum)
     n_equal = equalities.numel()
-    if len(kinds) < n_equal:
-        raise OptimizationError(f"the structure {structure_text(kinds)} has {len(kinds)} arcs, "
-                                f"too few for its {n_equal} end and entry conditions")
+    if len(kinds) - len(held) < n_equal:
+        raise OptimizationError(f"the structure {structure_text(kinds)} has "
+                                f"{len(kinds) - len(held)} arcs free to change, too few for its "
+                                f"{n_equal} end and entry conditions")
     start = time.perf_counter()
     guess = np.array([d for _, d in structure])
     upper = np.full(len(kinds), np.inf)
@@ -473,10 +475,10 @@ def arc_law(model, arc_kinds, u_max):
     ca = casadi_module()
     x = ca.SX.sym("x", 3)
     rate, _ = arc_rate(model, ca, x, arc_kinds, u_max)
-    law = ca.Function("law", [x], [rate])
+    law = NumericFunction(ca.Function("law", [x], [rate]))
 
     def rates(t: float, state: NDArray) -> NDArray:
-        return np.asarray(law(np.asarray(state, float))).ravel()
+        return law(state)
 
     return rates
 
