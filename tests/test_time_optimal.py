@@ -730,3 +730,15 @@ def test_numeric_functions_give_casadis_values(nam2003):
     with pytest.raises(ValueError, match="input 0 of f is not dense"):
         z = ca.SX.sym("z", ca.Sparsity.lower(2))
         NumericFunction(ca.Function("f", [z], [ca.sum1(z.nz[:])]))
+
+
+def test_a_structure_with_too_few_free_arcs_is_refused(nam2003):
+    from somersault.planners.time_optimal import refine
+
+    x0, target = EXAMPLE.x0, EXAMPLE.target
+    two = [(("+", "-"), 0.5), (("-", "+"), 0.5)]
+    with pytest.raises(OptimizationError, match="has 2 arcs free to change, too few for its 3"):
+        refine(nam2003, x0, target, two, u_max=4.0, momentum=70.0)
+    four = two + [(("+", "+"), 0.2), (("-", "-"), 0.2)]
+    with pytest.raises(OptimizationError, match="has 2 arcs free to change"):
+        refine(nam2003, x0, target, four, u_max=4.0, momentum=70.0, held=(2, 3))
