@@ -475,7 +475,7 @@ def arc_law(model, arc_kinds, u_max):
     ca = casadi_module()
     x = ca.SX.sym("x", 3)
     rate, _ = arc_rate(model, ca, x, arc_kinds, u_max)
-    law = NumericFunction(ca.Function("law", [x], [rate]))
+    law = NumericFunction(ca.Function("law", [x], [ca.cse(rate)]))
 
     def rates(t: float, state: NDArray) -> NDArray:
         return law(state)
