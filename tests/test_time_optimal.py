@@ -457,7 +457,7 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     structure = [(tuple("S" if k == "singular" else k for k in arc.kind), arc.duration)
                  for arc in fastest.arcs]
     ca = pytest.importorskip("casadi")
-    durations, equalities, _ = _shooting(body, x0, fastest.target, structure, u_max=u_max,
+    durations, equalities, _, _ = _shooting(body, x0, fastest.target, structure, u_max=u_max,
                                          momentum=momentum)
     jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
         [duration for _, duration in structure]))
@@ -556,8 +556,8 @@ def test_an_arc_held_at_zero_length_gives_its_insertion_derivative(case, wanted)
                      momentum=momentum)
     assert held.durations[short] == 0.0
     np.testing.assert_allclose(held.durations[kept], without.durations, atol=1e-10)
-    durations, equalities, rates = _shooting(body, x0, target, structure, u_max=u_max,
-                                             momentum=momentum)
+    durations, equalities, rates, _ = _shooting(body, x0, target, structure, u_max=u_max,
+                                                momentum=momentum)
     jacobian, values, rate_jacobian = (np.asarray(v) for v in ca.Function(
         "j", [durations], [ca.jacobian(equalities, durations), rates,
                            ca.jacobian(rates, durations)])(held.durations))
@@ -614,29 +614,33 @@ def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003
 
 
 def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
-    """A dive whose singular-arc law, refined without rate bounds, exceeds u_max by ~9 %.
+    """A dive whose singular-arc law breaks u_max at the start (by 4 %), and unbounded by 9 %.
 
-    The refinement then solves again with the bounds; the motion returned
-    keeps |u| <= u_max everywhere and lands.
+    The refinement bounds the rates at the singular arcs' ends from the
+    start; the motion keeps |u| <= u_max everywhere and lands. Forced
+    through the other path (solved without the bounds, then again with every
+    step's), it ends at the same T.
     """
     from somersault.planners.time_optimal import refinement
 
+    body, x0, target, u_max, momentum = SHORT_BANG_ARC
     checks = []
     within = refinement._within
     monkeypatch.setattr(refinement, "_within",
                         lambda rates, u_max: checks.append(within(rates, u_max)) or checks[-1])
-    body = somersault.Body(M=57.681284835273566, m1=5.604853791895962, m2=13.173508348430893,
-                           l1=0.40112027261562283, l2=0.8735214784107854, r=0.12316916215921599,
-                           J=1.2549188177584352, J1=0.0, J2=0.33886009854634774)
-    x0 = (-0.8170087898739087, 0.08228764275297751, 1.5190916641669094)
-    target = (0.006217789040279975, 0.2970715013543045, 14.085462278526082)
-    u_max, momentum = 5.44505623605663, 138.38303001655157
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
-    assert False in checks  # the unbounded refinement broke the bound
+    assert checks[:2] == [False, True]  # the start broke the bound; the answer keeps it
     assert fastest.singular_arcs == "law"
     t = np.linspace(0.0, fastest.T, 2001)
     assert np.max(np.abs(fastest.u(t))) <= u_max * (1 + 1e-9)
     assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
+    checks.clear()
+    monkeypatch.setattr(refinement, "_within", lambda rates, u_max: checks.append(
+        within(rates, u_max) if checks else True) or checks[-1])  # the start passes
+    other = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    assert checks[:2] == [True, False]  # unbounded, the answer broke the bound
+    assert other.T == pytest.approx(fastest.T, rel=1e-12)
+    assert np.max(np.abs(other.u(np.linspace(0.0, other.T, 2001)))) <= u_max * (1 + 1e-9)
 
 
 def test_a_long_motion_gets_a_finer_basin_search(nam2003):

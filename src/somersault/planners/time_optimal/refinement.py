@@ -87,8 +87,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     """
     ca = casadi_module()
     kinds = tuple(kind for kind, _ in structure)
-    durations, equalities, rates = _shooting(body, x0, target, structure, u_max=u_max,
-                                             momentum=momentum)
+    durations, equalities, rates, end_rates = _shooting(body, x0, target, structure,
+                                                        u_max=u_max, momentum=momentum)
     n_equal = equalities.numel()
     if len(kinds) - len(held) < n_equal:
         raise OptimizationError(f"the structure {structure_text(kinds)} has "
@@ -100,9 +100,20 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     upper[list(held)] = guess[list(held)] = 0.0
     # The singular laws' rates usually stay well inside ±u_max: solve without
     # those bounds (fewer constraints, faster convergence) and impose them
-    # only if the answer breaks them.
-    for bounded in (False, True) if rates.numel() else (False,):
-        constraints = ca.vertcat(equalities, rates) if bounded else equalities
+    # only if the answer breaks them. If the start already breaks them, the
+    # unbounded answer does too, most likely (2 somersaults at P0 +138 of the
+    # benchmark: 1.04 u_max at the start; the unbounded answer, 1.9e-9 s
+    # faster, 1.09 u_max where a 0.3 ms arc vanished, 29 iterations, then 19
+    # more with the bounds): then the rates at each singular arc's ends are
+    # bounded from the start (19 iterations), and every step's rates only if
+    # the answer breaks the bound inside an arc.
+    rates_at = ca.Function("rates", [durations], [rates])
+    passes: tuple[str, ...] = ("free", "all") if rates.numel() else ("free",)
+    if rates.numel() and not _within(np.asarray(rates_at(guess)).ravel(), u_max):
+        passes = ("ends", "all")
+    for bounds in passes:
+        constraints = ca.vertcat(equalities, {"free": ca.MX(0, 1), "ends": end_rates,
+                                              "all": rates}[bounds])
         n_rate = constraints.numel() - n_equal
         solver = ca.nlpsol("refinement", "ipopt",
                            {"x": durations, "f": ca.sum1(durations), "g": constraints},
@@ -139,8 +150,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
             bound_multipliers = None
             status = (f"{status} (limited-memory IPOPT); Gauss-Newton onto the end conditions, "
                       f"Newton in their null space")
-        if bounded or not rates.numel() or _within(
-                np.asarray(ca.Function("rates", [durations], [rates])(found)).ravel(), u_max):
+        if bounds == "all" or not rates.numel() or _within(np.asarray(rates_at(found)).ravel(),
+                                                           u_max):
             break
         guess = found
     return Refined(durations=found, kinds=kinds, status=status,
@@ -160,13 +171,15 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
         The end conditions (3) and the singular arcs' entry conditions, each = 0.
     rates : MX
         The singular laws' rates at every RK4 step, to be kept within ±u_max.
+    end_rates : MX
+        Those at each singular arc's first and last step.
     """
     ca = casadi_module()
     model = symbolic_model(body, float(momentum))
     kinds = tuple(kind for kind, _ in structure)
     durations = ca.MX.sym("durations", len(kinds))
     state = ca.MX(ca.DM(np.asarray(x0, float)))
-    entry, bounds_rate = [], []
+    entry, bounds_rate, bounds_end = [], [], []
     arriving = None  # the joint rates at the end of an arc with one singular joint
     for index, (arc_kinds, guess) in enumerate(structure):
         tau = durations[index]
@@ -210,13 +223,14 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
         _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory),
                                              ca.DM.zeros(len(free), substeps + 1))
         bounds_rate.append(ca.vec(rates))
+        bounds_end.append(ca.vertcat(rates[:, 0], rates[:, -1]))
         state = trajectory[:, -1]
         if len(free) == 1:
             arriving = ca.MX(ca.DM([u_max if k == "+" else -u_max if k == "-" else 0.0
                                     for k in arc_kinds]))
             arriving[free[0]] = rates[0, -1]
     equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
-    return durations, equalities, ca.vertcat(*bounds_rate)
+    return durations, equalities, ca.vertcat(*bounds_rate), ca.vertcat(*bounds_end)
 
 
 def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
