@@ -42,11 +42,18 @@ The method, in three steps:
    space, and kept only if it then meets the end conditions, the rate bounds
    and stationarity (reduced gradient <= 1e-8); the status says so. A
    structure with one blip (a bang arc of about a grid interval beside a
-   singular arc, where the grid blurs its entry or exit) is refined without
-   it first, and that answer is kept if it is a KKT point of the whole
-   structure with the blip at zero length (:func:`refine_without_blips`).
-   An arc with both joints singular is refined as a rest first (the tuck
-   held at a stationary point of γ1, around which the grid's rates ring).
+   singular arc, where the grid blurs its entry or exit) is refined with the
+   blip held at zero length first, and that answer is kept if it is a KKT
+   point of the whole structure with the blip's bound active
+   (:func:`refine_without_blips`). An arc with both joints singular is
+   refined as a rest first (the tuck held at a stationary point of γ1,
+   around which the grid's rates ring). A rest entered along a singular
+   curve has one entry condition, ∇γ1 · ψ̇ = 0 (its point lies on the curve,
+   so ∇γ1 = 0 is one condition there, not two); a rest the grid enters from
+   a bang arc one joint first is refined with that joint's singular arc
+   before it (:func:`~.structure.rest_entered_singular`). The singular
+   rates are bounded (by ±u_m) only if the answer without the bounds breaks
+   them, or, at each singular arc's ends, from the start if the start does.
    Every answer must still land and be no slower than its transcription.
    The returned control is exactly piecewise constant, or follows the
    singular law.

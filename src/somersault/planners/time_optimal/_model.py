@@ -176,30 +176,24 @@ def free_joints(kinds) -> list[int]:
 
 
 @lru_cache(maxsize=64)
-def arc_functions(model: SymbolicModel, arc_kinds: tuple[str, str], u_max: float,
-                   piecewise: bool):
-    """CasADi functions of an arc with a singular joint (or two).
+def arc_functions(model: SymbolicModel, arc_kinds: tuple[str, str], u_max: float):
+    """CasADi functions of an arc with one singular joint, or two that move.
 
-    ``step(x, h, v) -> x``: one RK4 step, the free joints following the
-    singular-arc law, or, ``piecewise``, the constant rates ``v``.
-    ``rates(x, v) -> (entry, free rates)``: the entry condition (g = 0 for
-    one singular joint, ∇γ1 = 0 for a rest, nothing piecewise) and the free
-    joints' rates, to be kept within ±u_max.
+    ``step(x, h) -> x``: one RK4 step, the free joints following the
+    singular-arc law. ``rates(x) -> (entry, free rates)``: the entry
+    condition (g = 0 for one singular joint; nothing for two, whose law
+    makes both g vanish) and the free joints' rates, to be kept within
+    ±u_max. (A rest, ``("0", "0")``, needs no steps: the refinement shoots
+    it exactly.)
     """
     ca = casadi_module()
     free = free_joints(arc_kinds)
     x = ca.SX.sym("x", 3)
     h = ca.SX.sym("h")
-    v = ca.SX.sym("v", len(free))
 
     def rates(state):
-        if not piecewise:
-            rate, _ = arc_rate(model, ca, state, arc_kinds, u_max)
-            return rate
-        out = [u_max if k == "+" else -u_max for k in arc_kinds]
-        for index, j in enumerate(free):
-            out[j] = v[index]
-        return ca.vertcat(*out)
+        rate, _ = arc_rate(model, ca, state, arc_kinds, u_max)
+        return rate
 
     k1 = model.rhs(x, rates(x))
     k2 = model.rhs(x + 0.5 * h * k1, rates(x + 0.5 * h * k1))
@@ -207,16 +201,10 @@ def arc_functions(model: SymbolicModel, arc_kinds: tuple[str, str], u_max: float
     k4 = model.rhs(x + h * k3, rates(x + h * k3))
     # Common subexpressions merged (ca.cse): the law's derivatives of γ repeat
     # across the RK4 stages; 36 % fewer instructions in a step, 31 % in its Jacobian.
-    step = ca.Function("arc_step", [x, h, v],
+    step = ca.Function("arc_step", [x, h],
                        [ca.cse(x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))])
-    if piecewise:
-        entry = ca.SX(0, 1)
-    elif arc_kinds == ("0", "0"):
-        entry = model.drift_gradient(x[:2])
-    else:
-        _, g = arc_rate(model, ca, x, arc_kinds, u_max)
-        entry = ca.SX(0, 1) if g is None else g
-    rate = rates(x)
-    rate_of = ca.Function("arc_rates", [x, v],
+    rate, g = arc_rate(model, ca, x, arc_kinds, u_max)
+    entry = ca.SX(0, 1) if g is None else g
+    rate_of = ca.Function("arc_rates", [x],
                           [ca.cse(entry), ca.cse(ca.vertcat(*[rate[j] for j in free]))])
     return step, rate_of

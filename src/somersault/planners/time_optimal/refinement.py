@@ -69,7 +69,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     Single shooting over the arcs: the variables are the arcs' durations; on
     bang arcs the joint angles are linear and θ is the Gauss–Legendre rule of
     the two-switch planner, on singular arcs RK4 follows the singular-arc law
-    from an entry on its curve (a rest from a stationary point of γ1).
+    from an entry on its curve; a rest holds ψ at a stationary point of γ1,
+    where θ turns at γ1(ψ).
 
     Parameters
     ----------
@@ -210,18 +211,16 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             state = ca.vertcat(state[0] + rate[0] * tau, state[1] + rate[1] * tau,
                                state[2] + tau * ca.mtimes(theta_rate, ca.DM(weights)))
             continue
-        step, rate_of = arc_functions(model, arc_kinds, u_max, False)
+        step, rate_of = arc_functions(model, arc_kinds, u_max)
         substeps = max(4, math.ceil(guess / SUBSTEP))
-        none = ca.DM.zeros(len(free), substeps)
-        g_entry, _ = rate_of(state, none[:, 0])
+        g_entry, _ = rate_of(state)
         # Leaving a rest (∇γ1 = 0 there) the entry condition is implied or
         # degenerate; imposing it again would make the constraints dependent.
         after_rest = index > 0 and kinds[index - 1] == ("0", "0")
         if g_entry.numel() and not after_rest:
             entry.append(g_entry)
-        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps), none)
-        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory),
-                                             ca.DM.zeros(len(free), substeps + 1))
+        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps))
+        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory))
         bounds_rate.append(ca.vec(rates))
         bounds_end.append(ca.vertcat(rates[:, 0], rates[:, -1]))
         state = trajectory[:, -1]
