@@ -71,6 +71,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
+from types import SimpleNamespace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -85,7 +86,8 @@ from .._motion import Motion
 from .._registry import register
 from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
-from .refinement import build_arcs, refine, refine_piecewise, refine_without_blips, sub_arcs
+from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
+                         refine_without_blips, sub_arcs)
 from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
                         structure_text)
 from .transcription import Transcription, transcribe
@@ -211,7 +213,8 @@ class TimeOptimalPlan(Motion):
         """The motion's state at time(s) ``t`` in [0, T]: shape (3,) or (N, 3).
 
         Joint angles are piecewise linear and θ a quadrature of eq. (2) on the
-        bang arcs; singular arcs are integrated once (DOP853) with dense output.
+        bang arcs; a singular arc is integrated (DOP853, dense output) from
+        the simulation check's state at its start, once, when first evaluated.
         """
         return _evaluate_trajectory(self, t)
 
@@ -412,10 +415,20 @@ def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, see
 
 
 def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):
-    """The plan of a refinement and its independent simulation's largest final error."""
+    """The plan of a refinement and its independent simulation's largest final error.
+
+    The simulation also gives the state at each arc's start, for the rates
+    there and the plan's dense output (integrated on the singular arcs when
+    first asked for).
+    """
     from ...simulation import simulate  # noqa: PLC0415  (the independent check)
 
-    arcs, pieces = build_arcs(body, model, refined, x0, u_max, momentum)
+    arcs = provisional_arcs(model, refined, u_max)
+    boundaries = np.array([arc.t_start for arc in arcs] + [arcs[-1].t_end])
+    simulation = simulate(body, x0, SimpleNamespace(arcs=arcs), momentum=momentum,
+                          target=target, t_eval=boundaries)
+    starts = simulation.x[np.searchsorted(simulation.t, boundaries[:-1])]
+    arcs, pieces = build_arcs(body, arcs, starts, momentum)
     plan = TimeOptimalPlan(
         body=body, x0=tuple(x0), target=tuple(target), momentum=momentum, u_max=u_max,
         T=float(sum(arc.duration for arc in arcs)), arcs=arcs, turns=turns,
@@ -424,11 +437,9 @@ def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcript
         singular_arcs=refined.singular if any(
             "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
         terminal_multipliers=refined.terminal_multipliers,
-        entry_multipliers=refined.entry_multipliers, final_error=np.zeros(3), solve_time=0.0,
-        _trajectory=pieces)
-    simulation = simulate(body, x0, plan, momentum=momentum, target=target)
-    return (dataclasses.replace(plan, final_error=simulation.final_error),
-            float(np.max(np.abs(simulation.final_error))))
+        entry_multipliers=refined.entry_multipliers, final_error=simulation.final_error,
+        solve_time=0.0, _trajectory=pieces)
+    return plan, float(np.max(np.abs(simulation.final_error)))
 
 
 def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):

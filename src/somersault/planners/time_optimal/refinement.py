@@ -15,14 +15,14 @@ from scipy.linalg import null_space
 from ...body import Body
 from ...controls import Arc, joint_kind
 from ...errors import OptimizationError
-from ...quadrature import body_rotation, composite_rule, panel_count
+from ...quadrature import composite_rule, panel_count
 from ._model import (NumericFunction, arc_functions, arc_rate, casadi_module, free_joints,
                      symbolic_model)
 from .structure import structure_text
 from .transcription import Transcription
 
 __all__ = ["Refined", "refine", "refine_without_blips", "refine_piecewise", "sub_arcs",
-           "build_arcs"]
+           "provisional_arcs", "build_arcs"]
 
 
 SUBSTEP = 5e-3
@@ -514,30 +514,58 @@ def sub_arcs(refined: Refined, u_max: float):
     return out
 
 
-def build_arcs(body: Body, model, refined: Refined, x0, u_max: float, momentum: float):
-    """Arcs with their start states, integrating singular-law arcs once (dense output)."""
+def provisional_arcs(model, refined: Refined, u_max: float) -> tuple[Arc, ...]:
+    """The refined motion's arcs with their laws, before their start states are known.
+
+    Enough to simulate (:func:`~somersault.simulate` follows each arc's law);
+    on an arc with a law, the singular joints' rates are 0 until
+    :func:`build_arcs` puts in those at its start.
+    """
+    arcs, t = [], 0.0
+    for kinds, duration, follows_law, rates in sub_arcs(refined, u_max):
+        law = arc_law(model, kinds, u_max) if follows_law else None
+        kind = tuple("singular" if k == "S" else "0" if k == "0" else joint_kind(r, u_max)
+                     for k, r in zip(kinds, rates))
+        arcs.append(Arc(t, t + duration, (float(rates[0]), float(rates[1])), kind, law))
+        t += duration
+    return tuple(arcs)
+
+
+class _DenseArc:
+    """A singular arc's states, integrated (DOP853) when first asked for: ``dense(t)`` (3, n)."""
+
+    def __init__(self, rhs, arc: Arc, start: NDArray):
+        self._rhs, self._arc, self._start, self._solution = rhs, arc, start, None
+
+    def __call__(self, t):
+        if self._solution is None:
+            law, rhs = self._arc.law, self._rhs
+            self._solution = solve_ivp(lambda time_, y: rhs(y, law(time_, y)),
+                                       (self._arc.t_start, self._arc.t_end), self._start,
+                                       method="DOP853", rtol=1e-13, atol=1e-14,
+                                       dense_output=True).sol
+        return self._solution(t)
+
+
+def build_arcs(body: Body, arcs: tuple[Arc, ...], starts: NDArray, momentum: float):
+    """The arcs with the rates at their starts, and the pieces of the plan's dense output.
+
+    ``arcs`` from :func:`provisional_arcs`; ``starts`` (len(arcs), 3) the
+    state at each arc's start (the simulation check's). A singular arc's
+    states are integrated only when first evaluated.
+    """
     from ...dynamics import point_rhs  # noqa: PLC0415
 
     model_rhs = point_rhs(body, momentum)
-    arcs, pieces = [], []
-    t, state = 0.0, np.asarray(x0, float)
-    for kinds, duration, follows_law, rates in sub_arcs(refined, u_max):
-        law = arc_law(model, kinds, u_max) if follows_law else None
-        if law is not None:
-            rates = law(t, state)
-        kind = tuple("singular" if k == "S" else "0" if k == "0" else joint_kind(r, u_max)
-                     for k, r in zip(kinds, rates))
-        arc = Arc(t, t + duration, (float(rates[0]), float(rates[1])), kind, law)
-        if law is None:
-            end = state + np.array([rates[0] * duration, rates[1] * duration, 0.0])
-            end[2] = state[2] + float(body_rotation(body, state[:2], rates, momentum, duration))
-            pieces.append(("bang", arc, state.copy(), None))
-        else:
-            solution = solve_ivp(lambda time_, y, law=law: model_rhs(y, law(time_, y)),
-                                 (t, t + duration), state, method="DOP853", rtol=1e-13,
-                                 atol=1e-14, dense_output=True)
-            end = solution.y[:, -1]
-            pieces.append(("singular", arc, state.copy(), solution.sol))
-        arcs.append(arc)
-        t, state = t + duration, end
-    return tuple(arcs), tuple(pieces)
+    out, pieces = [], []
+    for arc, start in zip(arcs, starts):
+        start = np.array(start, float)
+        if arc.law is None:
+            out.append(arc)
+            pieces.append(("bang", arc, start, None))
+            continue
+        rates = arc.law(arc.t_start, start)
+        arc = Arc(arc.t_start, arc.t_end, (float(rates[0]), float(rates[1])), arc.kind, arc.law)
+        out.append(arc)
+        pieces.append(("singular", arc, start, _DenseArc(model_rhs, arc, start)))
+    return tuple(out), tuple(pieces)
