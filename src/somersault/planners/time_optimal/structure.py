@@ -7,7 +7,8 @@ from numpy.typing import NDArray
 
 from .transcription import Transcription
 
-__all__ = ["detect_structure", "structure_of", "merged", "structure_text", "rest_entered_singular"]
+__all__ = ["detect_structure", "structure_of", "merged", "structure_text",
+           "rest_entered_singular"]
 
 
 BLIP = 0.5
@@ -126,10 +127,11 @@ def rest_entered_singular(structure, transcription: Transcription, u_max: float,
     A rest (both joints still, at a stationary point of γ1) entered from a bang
     arc is reached with both joints at their bounds up to the last moment.
     When the grid shows one joint leaving its bound before the other, the
-    answer usually enters the rest along that joint's singular curve (the
-    rest point, where the curl of γ vanishes, lies on every singular curve),
-    on an arc shorter than the few intervals :func:`structure_of` absorbs
-    into a neighbour (2 somersaults at P0 −148 of the benchmark: 15 ms, two
+    answer may enter the rest along that joint's singular curve (at γ's
+    symmetric postures, where the benchmark's rests are, ∇γ1 and the curl
+    both vanish, so the rest point lies on every singular curve), on an arc
+    shorter than the few intervals :func:`structure_of` absorbs into a
+    neighbour (2 somersaults at P0 −148 of the benchmark: 15 ms, two
     intervals of its grid). Such an arc is inserted, its initial duration the
     time from the first joint leaving its bound to the rest.
 
