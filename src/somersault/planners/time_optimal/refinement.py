@@ -31,6 +31,14 @@ SUBSTEP = 5e-3
 MAX_ITERATIONS = 100
 """Iterations of the refinement's IPOPT before its last iterate is projected and polished."""
 
+ACCEPTABLE_ITERATIONS = 5
+"""Consecutive iterates within IPOPT's acceptable tolerance (1e-6) that end a refinement.
+
+IPOPT's default, 15, kept the two chattering cases of the benchmark creeping
+for 15 more iterations after T had settled (80 against 63, 33 against 23),
+their T the same to 12 digits; every answer is still checked by simulation
+and against its transcription."""
+
 PROJECTION_TOLERANCE = 1e-11
 """rad: how closely a projected refinement meets its end and entry conditions."""
 
@@ -122,6 +130,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
                             "ipopt": {"print_level": 0, "sb": "yes",
                                       "max_iter": MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
+                                      "acceptable_iter": ACCEPTABLE_ITERATIONS,
                                       "hessian_approximation": "limited-memory"}})
         solution = solver(x0=guess, lbx=0.0, ubx=upper,
                           lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
