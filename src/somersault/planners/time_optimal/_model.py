@@ -26,7 +26,8 @@ class NumericFunction:
 
     Through CasADi's ``Function.buffer()``: the arguments and results stay
     in NumPy arrays bound once, so a call skips the conversions of an
-    ordinary call (about 1 µs instead of 35 µs for a singular-arc law). The
+    ordinary call (a singular-arc law: 8 µs instead of 67 µs, the buffer's
+    own evaluation under 1 µs). The
     callable takes the inputs as array-likes (each flattened column-major to
     its size) and returns a new array per output, 1-D for a column and
     (rows, columns) otherwise; a tuple if there are several. Inputs must be
