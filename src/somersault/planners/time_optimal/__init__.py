@@ -170,7 +170,8 @@ class TimeOptimalPlan(Motion):
         Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
     solve_time : float
         Seconds for transcription, refinement and the simulation check (not
-        the Pontryagin check, which is computed when first asked for).
+        the Pontryagin check, nor the singular arcs' dense output: both are
+        computed when first asked for).
     """
 
     method: ClassVar[str] = "time-optimal"
