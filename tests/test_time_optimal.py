@@ -446,7 +446,8 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     γ's symmetric postures, ψ1 and ψ2 multiples of π).
     """
     from somersault.planners.time_optimal._model import symbolic_model
-    from somersault.planners.time_optimal.refinement import _shooting
+    from somersault.planners.time_optimal.refinement import (REST_TOLERANCE, _check_rests,
+                                                             _shooting)
 
     body, x0, target, u_max, momentum = HELD_TUCK
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
@@ -457,10 +458,20 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     structure = [(tuple("S" if k == "singular" else k for k in arc.kind), arc.duration)
                  for arc in fastest.arcs]
     ca = pytest.importorskip("casadi")
-    durations, equalities, _, _ = _shooting(body, x0, fastest.target, structure, u_max=u_max,
-                                         momentum=momentum)
+    durations, equalities, _, _, drift = _shooting(body, x0, fastest.target, structure,
+                                                   u_max=u_max, momentum=momentum)
+    at_answer = [duration for _, duration in structure]
     jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
-        [duration for _, duration in structure]))
+        at_answer))
+    # The refinement's own check of the rest: ∇γ1 at its entry, ~0 at the answer only.
+    drift_at = ca.Function("drift", [durations], [drift])
+    assert drift.numel() == 2
+    assert np.max(np.abs(np.asarray(drift_at(at_answer)))) < REST_TOLERANCE
+    moved = np.array(at_answer) * (1 + 0.02 * np.sin(np.arange(len(at_answer))))
+    assert np.max(np.abs(np.asarray(drift_at(moved)))) > 1e3 * REST_TOLERANCE
+    _check_rests(durations, drift, np.array(at_answer), [k for k, _ in structure])
+    with pytest.raises(OptimizationError, match="put a rest where γ1 is not stationary"):
+        _check_rests(durations, drift, moved, [k for k, _ in structure])
     singular_values = np.linalg.svd(jacobian, compute_uv=False)
     assert jacobian.shape[0] == 3 + 1 + 1 + 1  # end; (-,S) entry; the rest's one; (S,-) entry
     assert singular_values[-1] > 1e-3 * singular_values[0]
@@ -509,10 +520,13 @@ def test_rests_entered_one_joint_first_are_found_on_a_grid():
         (("0", "0"), 0.5)]
     u[9, 1] = -u_max  # both leave together: nothing to insert
     assert rest_entered_singular(structure, grid, u_max) is None
-    u[8, 0] = 0.3  # joint 1 two intervals first
+    u[8:10, 0] = 0.3  # joint 1 two intervals first
     assert rest_entered_singular(structure, grid, u_max)[:2] == [
         (("+", "-"), pytest.approx(0.4)), (("S", "-"), pytest.approx(0.1))]
     assert rest_entered_singular([(("+", "-"), 1.0)], grid, u_max) is None  # no rest
+    u[:10] = [u_max, -u_max]
+    u[5, 0] = 0.995 * u_max  # a dip inside the arc (read as part of it) is not a leaving
+    assert rest_entered_singular(structure, grid, u_max) is None
 
 
 def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
@@ -527,6 +541,18 @@ def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     whole = refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
     assert fastest.T <= whole.durations.sum() * (1 + 1e-12)
     assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
+def test_a_blip_beside_a_rest_is_not_tried_without(nam2003):
+    """Beside a rest a blip changes which entry conditions hold: no insertion test there."""
+    from somersault.planners.time_optimal.refinement import refine_without_blips
+
+    for structure in ([(("-", "+"), 0.3), (("-", "S"), 0.07), (("-", "-"), 0.005),
+                       (("0", "0"), 0.15), (("+", "-"), 0.3)],
+                      [(("-", "+"), 0.3), (("0", "0"), 0.15), (("+", "+"), 0.005),
+                       (("+", "S"), 0.1), (("+", "-"), 0.3)]):
+        assert refine_without_blips(nam2003, EXAMPLE.x0, EXAMPLE.target, structure, 0.01,
+                                    u_max=4.0, momentum=70.0) is None
 
 
 @pytest.mark.parametrize("case, wanted", [("BLURRED_ENTRY", False), ("SHORT_BANG_ARC", True)])
@@ -556,8 +582,8 @@ def test_an_arc_held_at_zero_length_gives_its_insertion_derivative(case, wanted)
                      momentum=momentum)
     assert held.durations[short] == 0.0
     np.testing.assert_allclose(held.durations[kept], without.durations, atol=1e-10)
-    durations, equalities, rates, _ = _shooting(body, x0, target, structure, u_max=u_max,
-                                                momentum=momentum)
+    durations, equalities, rates, _, _ = _shooting(body, x0, target, structure, u_max=u_max,
+                                                   momentum=momentum)
     jacobian, values, rate_jacobian = (np.asarray(v) for v in ca.Function(
         "j", [durations], [ca.jacobian(equalities, durations), rates,
                            ca.jacobian(rates, durations)])(held.durations))
@@ -731,6 +757,8 @@ def test_numeric_functions_give_casadis_values(nam2003):
     first = sparse([1.0, 1.0])
     sparse([5.0, 5.0])
     np.testing.assert_array_equal(first, [1.0, 0.0, 1.0])  # each call returns its own array
+    with pytest.raises(ValueError, match="input 0 of s has 2 entries, got 1"):
+        sparse(1.0)  # no broadcasting
     with pytest.raises(ValueError, match="input 0 of f is not dense"):
         z = ca.SX.sym("z", ca.Sparsity.lower(2))
         NumericFunction(ca.Function("f", [z], [ca.sum1(z.nz[:])]))

@@ -39,6 +39,7 @@ class NumericFunction:
         for i in range(function.n_in()):
             if not function.sparsity_in(i).is_dense():
                 raise ValueError(f"NumericFunction: input {i} of {function.name()} is not dense")
+        self._name = function.name()
         if not all(function.sparsity_out(i).is_dense() for i in range(function.n_out())):
             symbols = function.sx_in() if function.is_a("SXFunction") else function.mx_in()
             function = ca.Function(f"{function.name()}_dense", symbols,
@@ -59,8 +60,12 @@ class NumericFunction:
 
     def __call__(self, *values):
         with self._lock:
-            for array, value in zip(self._arguments, values, strict=True):
-                array[:] = np.ravel(value, order="F")
+            for i, (array, value) in enumerate(zip(self._arguments, values, strict=True)):
+                flat = np.ravel(value, order="F")
+                if flat.size != array.size:
+                    raise ValueError(f"NumericFunction: input {i} of {self._name} "
+                                     f"has {array.size} entries, got {flat.size}")
+                array[:] = flat
             self._evaluate()
             out = tuple(array.reshape(shape, order="F").copy()
                         for array, shape in zip(self._results, self._shapes))

@@ -55,6 +55,9 @@ BLIP_INTERVALS = 1.5
 INSERTION_TOLERANCE = 1e-6
 """How far below 0 a dropped arc's insertion derivative ∂T/∂τ may be (s/s)."""
 
+REST_TOLERANCE = 1e-6
+"""rad/s per rad: the largest |∇γ1| a refined rest may have at its entry."""
+
 
 @dataclass(frozen=True)
 class Refined:
@@ -96,8 +99,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     """
     ca = casadi_module()
     kinds = tuple(kind for kind, _ in structure)
-    durations, equalities, rates, end_rates = _shooting(body, x0, target, structure,
-                                                        u_max=u_max, momentum=momentum)
+    durations, equalities, rates, end_rates, drift_gradients = _shooting(
+        body, x0, target, structure, u_max=u_max, momentum=momentum)
     n_equal = equalities.numel()
     if len(kinds) - len(held) < n_equal:
         raise OptimizationError(f"the structure {structure_text(kinds)} has "
@@ -164,10 +167,30 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
                                                            u_max):
             break
         guess = found
+    _check_rests(durations, drift_gradients, found, kinds)
     return Refined(durations=found, kinds=kinds, status=status,
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
                     solve_time=time.perf_counter() - start, singular="law",
                     controls=(None,) * len(kinds), duration_multipliers=bound_multipliers)
+
+
+def _check_rests(durations, drift_gradients, found: NDArray, kinds) -> None:
+    """OptimizationError unless ∇γ1 vanishes (to :data:`REST_TOLERANCE`) where each rest starts.
+
+    A rest entered along a singular curve has only ∇γ1 · ψ̇ = 0 imposed (see
+    :func:`_shooting`); it is a rest of the optimal control only where
+    ∇γ1 = 0 (on it σ̇ = −λ3 ∇γ1). ``drift_gradients`` (MX of ``durations``)
+    from :func:`_shooting`, evaluated at ``found``.
+    """
+    if not drift_gradients.numel():
+        return
+    ca = casadi_module()
+    gradient = np.asarray(ca.Function("drift", [durations], [drift_gradients])(found))
+    if not np.max(np.abs(gradient)) <= REST_TOLERANCE:  # NaN too
+        raise OptimizationError(
+            f"the switching-time refinement (singular-arc law) put a rest where γ1 is not "
+            f"stationary (|∇γ1| = {np.max(np.abs(gradient)):.1e} > {REST_TOLERANCE:.0e}) for "
+            f"the structure {structure_text(kinds)}")
 
 
 def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: float):
@@ -183,13 +206,16 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
         The singular laws' rates at every RK4 step, to be kept within ±u_max.
     end_rates : MX
         Those at each singular arc's first and last step.
+    drift_gradients : MX
+        ∇γ1 at the entry of each rest entered along a singular curve (whose
+        entry condition is ∇γ1 · ψ̇ = 0 only), to be checked at the answer.
     """
     ca = casadi_module()
     model = symbolic_model(body, float(momentum))
     kinds = tuple(kind for kind, _ in structure)
     durations = ca.MX.sym("durations", len(kinds))
     state = ca.MX(ca.DM(np.asarray(x0, float)))
-    entry, bounds_rate, bounds_end = [], [], []
+    entry, bounds_rate, bounds_end, drift_gradients = [], [], [], []
     arriving = None  # the joint rates at the end of an arc with one singular joint
     for index, (arc_kinds, guess) in enumerate(structure):
         tau = durations[index]
@@ -209,6 +235,8 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             # rests against 7-11). Kept: γ1 stationary along the arriving path,
             # ∇γ1 · ψ̇ = 0, whose rate ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
             entry.append(gradient if came_with is None else ca.dot(gradient, came_with))
+            if came_with is not None:
+                drift_gradients.append(gradient)
             state = ca.vertcat(state[0], state[1], state[2] + tau * model.gammas(state[:2])[0])
             continue
         if not free:
@@ -238,7 +266,8 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
                                     for k in arc_kinds]))
             arriving[free[0]] = rates[0, -1]
     equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
-    return durations, equalities, ca.vertcat(*bounds_rate), ca.vertcat(*bounds_end)
+    return (durations, equalities, ca.vertcat(*bounds_rate), ca.vertcat(*bounds_end),
+            ca.vertcat(*drift_gradients))
 
 
 def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
@@ -284,6 +313,11 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     if len(blips) != 1:
         return None
     blip = blips[0]
+    if ("0", "0") in (kinds[blip - 1], kinds[blip + 1]):
+        # Beside a rest the blip changes which entry conditions hold (a rest entered
+        # along a singular curve has one, a singular arc leaving a rest none): held
+        # at zero, the conditions are dependent and the multiplier means nothing.
+        return None
     # The whole structure with the blip held at zero length: the answer is the
     # refinement without it, and IPOPT's multiplier of the blip's bound is
     # −∂L/∂τ = −(1 + J_τᵀν) of inserting it.

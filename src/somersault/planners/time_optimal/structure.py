@@ -148,15 +148,21 @@ def rest_entered_singular(structure, transcription: Transcription, u_max: float,
         following = structure[index + 1][0] if index + 1 < len(structure) else None
         t_end = t + duration
         if following == ("0", "0") and all(k in "+-" for k in kinds) and duration > 2 * width:
-            # When each joint leaves its bound: the end of its run of bound
-            # values that holds the arc's middle.
+            # When each joint leaves its bound: the end of its last run of
+            # bound values that reaches into the arc's last interval, or, if
+            # that interval is off the bound, of the last run before it.
             leaves = []
+            last = min(int((t_end - 0.5 * width) / width), transcription.intervals - 1)
             for j in (0, 1):
                 bound = u_max if kinds[j] == "+" else -u_max
                 at = np.abs(transcription.u[:, j] - bound) <= tolerance * u_max
-                i = min(int(0.5 * (t + t_end) / width), transcription.intervals - 1)
-                while i < transcription.intervals and at[i]:
-                    i += 1
+                i = last
+                if at[i]:
+                    while i < transcription.intervals and at[i]:
+                        i += 1
+                else:
+                    while i > 0 and not at[i - 1]:
+                        i -= 1
                 leaves.append(float(edges[i]))
             first = int(np.argmin(leaves))
             lead = min(t_end - leaves[first], duration - width)
