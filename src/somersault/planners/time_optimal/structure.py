@@ -143,7 +143,7 @@ def rest_entered_singular(structure, transcription: Transcription, u_max: float,
     """
     edges = np.linspace(0.0, transcription.T, transcription.intervals + 1)
     width = transcription.T / transcription.intervals
-    out, t, changed = [], 0.0, False
+    out, t = [], 0.0
     for index, (kinds, duration) in enumerate(structure):
         following = structure[index + 1][0] if index + 1 < len(structure) else None
         t_end = t + duration
@@ -169,12 +169,11 @@ def rest_entered_singular(structure, transcription: Transcription, u_max: float,
             if leaves[1 - first] - leaves[first] >= 0.5 * width and lead > 0.0:
                 entering = tuple("S" if j == first else kinds[j] for j in (0, 1))
                 out += [(kinds, duration - lead), (entering, lead)]
-                changed = True
                 t = t_end
                 continue
         out.append((kinds, duration))
         t = t_end
-    return out if changed else None
+    return out if len(out) > len(structure) else None
 
 
 def merged(structure):
