@@ -392,6 +392,14 @@ SHORT_BANG_ARC = (  # 2 somersaults at P0 +138: a short (-,-) arc before a singu
     (0.006217789040279975, 0.2970715013543045, 14.085462278526082), 5.44505623605663,
     138.38303001655157)
 
+TWO_BLIPS = (  # 2 somersaults at P0 -101 (30 further dives, seed 11): blips around an arc
+    somersault.Body(M=62.718445643043495, m1=11.890619104323186, m2=20.573160023508375,
+                    l1=0.6893216649351994, l2=0.5715796891479176, r=0.12476197965029598,
+                    J=1.188120822043396, J1=0.0, J2=0.0),
+    (-0.27783720457694194, 0.25206273409528923, 2.722434820517596),
+    (-0.03637163615895089, 0.19444097978858932, -9.843935793841577), 7.22453143858905,
+    -101.10862163498436)
+
 
 RINGING_REST = (  # 1.5 somersaults at P0 +78: the grid rings around a held tuck
     somersault.Body(M=47.39253649506355, m1=11.071379717777173, m2=13.255236238272492,
@@ -541,6 +549,59 @@ def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     whole = refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
     assert fastest.T <= whole.durations.sum() * (1 + 1e-12)
     assert np.max(np.abs(fastest.final_error)) <= 1e-7
+
+
+@pytest.mark.parametrize("before, arc, after, blip", [
+    (("+", "-"), ("-", "-"), ("S", "-"), True),  # joint 1 + -> - -> S: a blurred entry
+    (("S", "+"), ("+", "+"), ("-", "+"), True),  # joint 1 S -> + -> -: a blurred exit
+    (("-", "+"), ("-", "-"), ("-", "S"), True),  # the same for joint 2
+    (("S", "-"), ("+", "-"), ("+", "S"), False),  # joint 1 switches, then joint 2 enters
+    (("+", "-"), ("-", "-"), ("+", "-"), False),  # no singular arc beside
+    (("S", "-"), ("+", "-"), ("S", "-"), False),  # joint 1 from S back to S
+    (("+", "-"), ("-", "-"), ("0", "0"), False),  # beside a rest
+    (("0", "0"), ("+", "+"), ("+", "S"), False),
+])
+def test_a_blip_is_one_joint_s_short_detour_beside_its_singular_arc(before, arc, after, blip):
+    """A short bang arc across which one joint changes, singular on one side; not by a rest."""
+    from somersault.planners.time_optimal.refinement import blips
+
+    structure = [(before, 0.1), (arc, 0.005), (after, 0.1)]
+    assert blips(structure, 0.01) == ([1] if blip else [])
+    assert blips(structure, 0.003) == []  # not short on a finer grid
+    assert blips(structure[:2], 0.01) == blips(structure[1:], 0.01) == []  # never an end arc
+    assert blips(structure + [(before, 0.1), (arc, 0.005), (after, 0.1)],
+                 0.01) == ([1, 4] if blip else [])
+
+
+def test_two_blips_around_a_singular_arc_are_dropped_together():
+    """Held at zero together they give a KKT point of the whole structure, and the law."""
+    ca = pytest.importorskip("casadi")
+    from somersault.planners.time_optimal import refine
+    from somersault.planners.time_optimal.refinement import _multipliers, _shooting, blips
+
+    body, x0, target, u_max, momentum = TWO_BLIPS
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    assert fastest.singular_arcs == "law"
+    assert "without the blips (+,+) (arc 2), (+,+) (arc 4)" in fastest.refinement_status
+    assert np.max(np.abs(fastest.final_error)) <= 1e-7
+    structure = detect_structure(fastest.transcription, u_max)
+    held = blips(structure, fastest.transcription.T / fastest.transcription.intervals)
+    assert held == [1, 3] and len(fastest.arcs) == len(structure) - 2
+    refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum,
+                     held=tuple(held))
+    assert refined.durations.sum() == pytest.approx(fastest.T, rel=1e-12)
+    # Each blip's insertion derivative, from the whole Jacobian of the end and
+    # entry conditions with the kept arcs' least-squares multipliers: >= 0 to 1e-6.
+    durations, equalities, _, _, _ = _shooting(body, x0, target, structure, u_max=u_max,
+                                               momentum=momentum)
+    jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
+        refined.durations))
+    kept = [i for i in range(len(structure)) if i not in held]
+    derivatives = 1.0 + jacobian[:, held].T @ _multipliers(jacobian[:, kept])
+    assert np.all(derivatives >= -1e-6)
+    # IPOPT stops at its acceptable level here (dual infeasibility <= 1e-6):
+    # its bound multipliers agree with these to about 1e-8.
+    np.testing.assert_allclose(-refined.duration_multipliers[held], derivatives, atol=1e-7)
 
 
 def test_a_blip_beside_a_rest_is_not_tried_without(nam2003):

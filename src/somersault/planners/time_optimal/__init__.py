@@ -41,10 +41,11 @@ The method, in three steps:
    conditions by Gauss–Newton and polished by Newton steps in their null
    space, and kept only if it then meets the end conditions, the rate bounds
    and stationarity (reduced gradient <= 1e-8); the status says so. A
-   structure with one blip (a bang arc of about a grid interval beside a
-   singular arc, where the grid blurs its entry or exit) is refined with the
-   blip held at zero length first, and that answer is kept if it is a KKT
-   point of the whole structure with the blip's bound active
+   structure with blips (bang arcs of about a grid interval beside a joint's
+   singular arc, across which only that joint changes, where the grid blurs
+   its direct entry or exit: :func:`~.refinement.blips`) is refined with the
+   blips held at zero length first, and that answer is kept if it is a KKT
+   point of the whole structure with the blips' bounds active
    (:func:`refine_without_blips`). An arc with both joints singular is
    refined as a rest first (the tuck held at a stationary point of γ1,
    around which the grid's rates ring). A rest entered along a singular
@@ -447,10 +448,9 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
     """Refined answers to try, best first (a generator; failures are collected).
 
     First, for a structure with doubly singular arcs (and momentum), the exact
-    refinement with them read as rests. Then, for a structure with one blip
-    (a bang arc of about a grid interval beside a singular arc), the exact
-    refinement without it, if the blip proves unwanted
-    (:func:`~.refinement.refine_without_blips`). Then the
+    refinement with them read as rests. Then, for a structure with blips
+    (:func:`~.refinement.blips`), the exact refinement without them, if none
+    proves wanted (:func:`~.refinement.refine_without_blips`). Then the
     exact switching-time refinement (the singular-arc law on singular arcs)
     of the whole structure. Then, if more are asked for, the structured
     transcription (free arc durations, piecewise constant rates on the
@@ -492,7 +492,7 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
         if without is not None:
             yield without
     except OptimizationError as error:
-        failures.append(f"without its blip: {error}")
+        failures.append(f"without its blips: {error}")
     try:
         yield refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
     except OptimizationError as error:

@@ -21,7 +21,7 @@ from ._model import (NumericFunction, arc_functions, arc_rate, casadi_module, fr
 from .structure import structure_text
 from .transcription import Transcription
 
-__all__ = ["Refined", "refine", "refine_without_blips", "refine_piecewise", "sub_arcs",
+__all__ = ["Refined", "refine", "blips", "refine_without_blips", "refine_piecewise", "sub_arcs",
            "provisional_arcs", "build_arcs"]
 
 
@@ -270,65 +270,88 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             ca.vertcat(*drift_gradients))
 
 
+def blips(structure, interval: float) -> list[int]:
+    """The indices of a structure's blips: short bang arcs a grid may have made up.
+
+    A grid blurs a joint's direct entry into (or exit from) its singular arc
+    at an instant between its nodes into a bang arc of an interval or so,
+    the other way round from the next arc: + → − → S where the motion goes
+    + → S. A blip is therefore a bang arc shorter than
+    :data:`BLIP_INTERVALS` grid intervals (``interval``, s) beside a singular
+    arc of one joint, across which only that joint changes: its kind on both
+    sides, differently. A short arc between switches of two different joints
+    (joint 1 switches, then joint 2 enters its singular arc) is not one: its
+    length is set by two switching functions of their own, as in any
+    chattering structure. On the benchmark's 21 dives and its 30 further ones
+    each short arc of that kind was wanted (held at zero: an insertion
+    derivative of −2e-3 to −2e-2 and T 1e-5 to 1.4e-4 s longer, or no
+    convergence) or could not be dropped (too few arcs left for the end
+    conditions). A blip beside a rest is not one: there it changes which
+    entry conditions hold (a rest entered along a singular curve has one, a
+    singular arc leaving a rest none), so held at zero the conditions are
+    dependent and its multiplier means nothing.
+    """
+    kinds = [kind for kind, _ in structure]
+    found = []
+    for i in range(1, len(kinds) - 1):
+        before, arc, after = kinds[i - 1], kinds[i], kinds[i + 1]
+        changed = [j for j in (0, 1) if before[j] != arc[j] or after[j] != arc[j]]
+        if (not free_joints(arc) and structure[i][1] < BLIP_INTERVALS * interval
+                and ("0", "0") not in (before, after) and len(changed) == 1
+                and before[changed[0]] != after[changed[0]]
+                and "S" in (before[changed[0]], after[changed[0]])):
+            found.append(i)
+    return found
+
+
 def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
                          u_max: float, momentum: float) -> Refined | None:
-    """The refinement of a structure without its blip, if the blip is not wanted.
+    """The refinement of a structure without its blips, if none of them is wanted.
 
-    A grid blurs the entry into (or exit from) a singular arc into a bang
-    arc of an interval or so: a blip. Kept in the structure, the refinement
-    shrinks it to (nearly) nothing along a nearly flat direction of T and
-    creeps (100 limited-memory iterations on 1.5 somersaults at P0 −82 of
-    the benchmark, 17 without it). A blip is a bang arc shorter than
-    :data:`BLIP_INTERVALS` grid intervals (``interval``, s) beside an arc
-    with a singular joint, between arcs of different kinds. Only a structure
-    with exactly one is tried: several are more likely the genuine short arcs
-    of a chattering structure (refining without them first cost 0.2–0.4 s on
-    the benchmark's two chattering cases, and the test below rejected them).
+    Kept in the structure, a blip (see :func:`blips`) shrinks to (nearly)
+    nothing along a nearly flat direction of T, and the refinement creeps:
+    100 limited-memory iterations on 1.5 somersaults at P0 −82 of the
+    benchmark, 17 without it; on 2.5 somersaults at P0 +130 (a blip of joint 1
+    leaving its last singular arc, (S,−) → (−,−) → (+,−), among 20 arcs) the
+    reduced Hessian's least eigenvalue is 3e-5, along that blip, and IPOPT
+    takes 63 iterations, 41 without it; on 2 somersaults at P0 −101 of the
+    further dives (two blips around one singular arc) 100 iterations and a
+    fallback of 0.7 s, against one solve of 0.3 s without them.
 
-    The whole structure is refined with the blip held at zero length (the
-    structure without it, in effect), and the answer kept only if it is a
-    Karush–Kuhn–Tucker point of the whole structure with the blip's bound
-    active: with ν the multipliers of the end and entry conditions, the
-    blip's derivative ``∂L/∂τ = 1 + J_τᵀ ν`` (IPOPT's multiplier of the
-    held bound, negated) must be >= −:data:`INSERTION_TOLERANCE` (a blip of
+    The whole structure is refined with its blips held at zero length (the
+    structure without them, in effect), and the answer kept only if it is a
+    Karush–Kuhn–Tucker point of the whole structure with the blips' bounds
+    active: with ν the multipliers of the end and entry conditions, each
+    blip's derivative ``∂L/∂τ = 1 + J_τᵀ ν`` (IPOPT's multiplier of its held
+    bound, negated) must be >= −:data:`INSERTION_TOLERANCE` (a blip of
     length ε would shorten T by no more than that times ε).
 
     Returns
     -------
     Refined or None
-        None if the structure has no blip (or several), or if its blip is
-        wanted; otherwise the refinement of the structure without it (its
-        status says so).
+        None if the structure has no blip, or if a blip is wanted; otherwise
+        the refinement of the structure without them (its status says so).
 
     Raises
     ------
     OptimizationError
-        The refinement without the blip did not converge.
+        The refinement without the blips did not converge.
     """
     kinds = [kind for kind, _ in structure]
-    blips = [i for i, (arc_kinds, duration) in enumerate(structure)
-             if 0 < i < len(structure) - 1 and not free_joints(arc_kinds)
-             and duration < BLIP_INTERVALS * interval and kinds[i - 1] != kinds[i + 1]
-             and (free_joints(kinds[i - 1]) or free_joints(kinds[i + 1]))]
-    if len(blips) != 1:
+    held = tuple(blips(structure, interval))
+    if not held:
         return None
-    blip = blips[0]
-    if ("0", "0") in (kinds[blip - 1], kinds[blip + 1]):
-        # Beside a rest the blip changes which entry conditions hold (a rest entered
-        # along a singular curve has one, a singular arc leaving a rest none): held
-        # at zero, the conditions are dependent and the multiplier means nothing.
+    # Held at zero length, the answer is the refinement without them, and
+    # IPOPT's multiplier of a blip's bound is −∂L/∂τ = −(1 + J_τᵀν) of inserting it.
+    refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum, held=held)
+    derivatives = -refined.duration_multipliers[list(held)]
+    if not np.all(derivatives >= -INSERTION_TOLERANCE):  # NaN too
         return None
-    # The whole structure with the blip held at zero length: the answer is the
-    # refinement without it, and IPOPT's multiplier of the blip's bound is
-    # −∂L/∂τ = −(1 + J_τᵀν) of inserting it.
-    refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum,
-                     held=(blip,))
-    derivative = -float(refined.duration_multipliers[blip])
-    if not derivative >= -INSERTION_TOLERANCE:  # NaN too
-        return None
+    named = ", ".join(f"{structure_text([kinds[i]])} (arc {i + 1})" for i in held)
     return dataclasses.replace(
-        refined, status=f"{refined.status}; without the blip {structure_text([kinds[blip]])} "
-        f"(arc {blip + 1}) beside a singular arc, insertion derivative {derivative:.1e}")
+        refined, status=f"{refined.status}; without the blip{'s' * (len(held) > 1)} {named} "
+        f"beside a singular arc, insertion derivative"
+        f"{'s' * (len(held) > 1)} {', '.join(f'{d:.1e}' for d in derivatives)}")
 
 
 def _within(rates: NDArray, u_max: float) -> bool:
