@@ -558,11 +558,11 @@ def test_a_blip_beside_a_singular_arc_is_dropped_when_it_is_not_wanted():
     (("S", "-"), ("+", "-"), ("+", "S"), False),  # joint 1 switches, then joint 2 enters
     (("+", "-"), ("-", "-"), ("+", "-"), False),  # no singular arc beside
     (("S", "-"), ("+", "-"), ("S", "-"), False),  # joint 1 from S back to S
-    (("+", "-"), ("-", "-"), ("0", "0"), False),  # beside a rest
+    (("+", "-"), ("-", "-"), ("0", "0"), False),  # beside a rest both joints change
     (("0", "0"), ("+", "+"), ("+", "S"), False),
 ])
 def test_a_blip_is_one_joint_s_short_detour_beside_its_singular_arc(before, arc, after, blip):
-    """A short bang arc across which one joint changes, singular on one side; not by a rest."""
+    """A short bang arc across which one joint changes, singular on one side."""
     from somersault.planners.time_optimal.refinement import blips
 
     structure = [(before, 0.1), (arc, 0.005), (after, 0.1)]
@@ -571,6 +571,17 @@ def test_a_blip_is_one_joint_s_short_detour_beside_its_singular_arc(before, arc,
     assert blips(structure[:2], 0.01) == blips(structure[1:], 0.01) == []  # never an end arc
     assert blips(structure + [(before, 0.1), (arc, 0.005), (after, 0.1)],
                  0.01) == ([1, 4] if blip else [])
+
+
+def test_two_short_arcs_side_by_side_are_not_blips():
+    """S -> + -> - -> S: dropped together they would leave two (S,+) arcs in a row."""
+    from somersault.planners.time_optimal.refinement import blips
+
+    ring = [(("-", "+"), 0.2), (("S", "+"), 0.05), (("+", "+"), 0.005), (("-", "+"), 0.005),
+            (("S", "+"), 0.05), (("-", "+"), 0.2)]
+    assert blips(ring, 0.01) == []
+    ring[3] = (("-", "+"), 0.05)  # no longer short: the first is a blip of its own
+    assert blips(ring, 0.01) == [2]
 
 
 def test_two_blips_around_a_singular_arc_are_dropped_together():
@@ -600,20 +611,8 @@ def test_two_blips_around_a_singular_arc_are_dropped_together():
     derivatives = 1.0 + jacobian[:, held].T @ _multipliers(jacobian[:, kept])
     assert np.all(derivatives >= -1e-6)
     # IPOPT stops at its acceptable level here (dual infeasibility <= 1e-6):
-    # its bound multipliers agree with these to about 1e-8.
+    # its bound multipliers agree with these to 2e-8.
     np.testing.assert_allclose(-refined.duration_multipliers[held], derivatives, atol=1e-7)
-
-
-def test_a_blip_beside_a_rest_is_not_tried_without(nam2003):
-    """Beside a rest a blip changes which entry conditions hold: no insertion test there."""
-    from somersault.planners.time_optimal.refinement import refine_without_blips
-
-    for structure in ([(("-", "+"), 0.3), (("-", "S"), 0.07), (("-", "-"), 0.005),
-                       (("0", "0"), 0.15), (("+", "-"), 0.3)],
-                      [(("-", "+"), 0.3), (("0", "0"), 0.15), (("+", "+"), 0.005),
-                       (("+", "S"), 0.1), (("+", "-"), 0.3)]):
-        assert refine_without_blips(nam2003, EXAMPLE.x0, EXAMPLE.target, structure, 0.01,
-                                    u_max=4.0, momentum=70.0) is None
 
 
 @pytest.mark.parametrize("case, wanted", [("BLURRED_ENTRY", False), ("SHORT_BANG_ARC", True)])

@@ -286,10 +286,11 @@ def blips(structure, interval: float) -> list[int]:
     each short arc of that kind was wanted (held at zero: an insertion
     derivative of −2e-3 to −2e-2 and T 1e-5 to 1.4e-4 s longer, or no
     convergence) or could not be dropped (too few arcs left for the end
-    conditions). A blip beside a rest is not one: there it changes which
-    entry conditions hold (a rest entered along a singular curve has one, a
-    singular arc leaving a rest none), so held at zero the conditions are
-    dependent and its multiplier means nothing.
+    conditions). A bang arc beside a rest is never a blip (both joints
+    change across it), and neither are two short arcs side by side (S → + →
+    − → S): held at zero together they would leave two arcs of one kind in a
+    row, the second's entry condition a repeat of the first's, and their
+    multipliers would mean nothing.
     """
     kinds = [kind for kind, _ in structure]
     found = []
@@ -297,11 +298,10 @@ def blips(structure, interval: float) -> list[int]:
         before, arc, after = kinds[i - 1], kinds[i], kinds[i + 1]
         changed = [j for j in (0, 1) if before[j] != arc[j] or after[j] != arc[j]]
         if (not free_joints(arc) and structure[i][1] < BLIP_INTERVALS * interval
-                and ("0", "0") not in (before, after) and len(changed) == 1
-                and before[changed[0]] != after[changed[0]]
+                and len(changed) == 1 and before[changed[0]] != after[changed[0]]
                 and "S" in (before[changed[0]], after[changed[0]])):
             found.append(i)
-    return found
+    return [i for i in found if i - 1 not in found and i + 1 not in found]
 
 
 def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
@@ -315,8 +315,9 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     leaving its last singular arc, (S,−) → (−,−) → (+,−), among 20 arcs) the
     reduced Hessian's least eigenvalue is 3e-5, along that blip, and IPOPT
     takes 63 iterations, 41 without it; on 2 somersaults at P0 −101 of the
-    further dives (two blips around one singular arc) 100 iterations and a
-    fallback of 0.7 s, against one solve of 0.3 s without them.
+    further dives (two blips around one singular arc) 100 iterations (0.7 s)
+    and the piecewise fallback (0.7 s), against one solve of 0.3–0.4 s
+    without them.
 
     The whole structure is refined with its blips held at zero length (the
     structure without them, in effect), and the answer kept only if it is a
