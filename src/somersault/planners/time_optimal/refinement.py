@@ -6,6 +6,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -349,10 +350,10 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     if not np.all(derivatives >= -INSERTION_TOLERANCE):  # NaN too
         return None
     named = ", ".join(f"{structure_text([kinds[i]])} (arc {i + 1})" for i in held)
+    plural = "s" if len(held) > 1 else ""
     return dataclasses.replace(
-        refined, status=f"{refined.status}; without the blip{'s' * (len(held) > 1)} {named} "
-        f"beside a singular arc, insertion derivative"
-        f"{'s' * (len(held) > 1)} {', '.join(f'{d:.1e}' for d in derivatives)}")
+        refined, status=f"{refined.status}; without the blip{plural} {named} beside a singular "
+        f"arc, insertion derivative{plural} {', '.join(f'{d:.1e}' for d in derivatives)}")
 
 
 def _within(rates: NDArray, u_max: float) -> bool:
@@ -550,8 +551,14 @@ def interval_steps(durations, counts, substeps: int):
     return each * ca.DM(1.0 / (np.asarray(counts)[owner] * substeps)).T
 
 
+@lru_cache(maxsize=64)
 def arc_law(model, arc_kinds, u_max):
-    """The singular-arc law (t, x) -> (u1, u2), NumPy in and out."""
+    """The singular-arc law (t, x) -> (u1, u2), NumPy in and out.
+
+    One per body, kinds and speed bound (as :func:`~._model.arc_functions`):
+    a structure's arcs of one kind, and every candidate the plan checks by
+    simulation, share it instead of building it again.
+    """
     ca = casadi_module()
     x = ca.SX.sym("x", 3)
     rate, _ = arc_rate(model, ca, x, arc_kinds, u_max)
@@ -590,7 +597,7 @@ def provisional_arcs(model, refined: Refined, u_max: float) -> tuple[Arc, ...]:
     """
     arcs, t = [], 0.0
     for kinds, duration, follows_law, rates in sub_arcs(refined, u_max):
-        law = arc_law(model, kinds, u_max) if follows_law else None
+        law = arc_law(model, tuple(kinds), float(u_max)) if follows_law else None
         kind = tuple("singular" if k == "S" else "0" if k == "0" else joint_kind(r, u_max)
                      for k, r in zip(kinds, rates))
         arcs.append(Arc(t, t + duration, (float(rates[0]), float(rates[1])), kind, law))
