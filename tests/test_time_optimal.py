@@ -392,6 +392,14 @@ SHORT_BANG_ARC = (  # 2 somersaults at P0 +138: a short (-,-) arc before a singu
     (0.006217789040279975, 0.2970715013543045, 14.085462278526082), 5.44505623605663,
     138.38303001655157)
 
+FLAT_VALLEY = (  # 1 somersault at P0 +62 (30 further dives, seed 11): unbounded, 1.31 u_max
+    somersault.Body(M=47.68168873457436, m1=5.720381712557406, m2=20.450133013975623,
+                    l1=0.6237719146946985, l2=0.9242550039256336, r=0.22323130394463878,
+                    J=2.3596956247929874, J1=0.0, J2=0.0),
+    (-0.12307763329453159, 0.026692560253616104, 1.178995839392325),
+    (0.20879369008280058, -0.3435172509970782, 7.462181146571911), 6.713200872013109,
+    62.363752828747764)
+
 TWO_BLIPS = (  # 2 somersaults at P0 -101 (30 further dives, seed 11): blips around an arc
     somersault.Body(M=62.718445643043495, m1=11.890619104323186, m2=20.573160023508375,
                     l1=0.6893216649351994, l2=0.5715796891479176, r=0.12476197965029598,
@@ -728,6 +736,47 @@ def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
     assert other.T == pytest.approx(fastest.T, rel=1e-12)
     assert np.max(np.abs(other.u(np.linspace(0.0, other.T, 2001)))) <= u_max * (1 + 1e-9)
 
+
+def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
+    """A dive whose unbounded refinement breaks u_max by 31 %: bounded, it starts from the grid.
+
+    The grid's durations keep the singular rates within u_max (so the
+    refinement first solves without their bounds); its unbounded answer
+    shrinks a 75 ms arc to nothing with the rates at 1.31 u_max. The bounded
+    pass starts again from the grid's durations, converges (no projection),
+    keeps |u| <= u_max and lands, no slower than the grid.
+    """
+    import casadi
+
+    from somersault.planners.time_optimal import refinement
+
+    body, x0, target, u_max, momentum = FLAT_VALLEY
+    starts, peaks = [], []
+    nlpsol, within = casadi.nlpsol, refinement._within
+
+    def recording(name, *args, **kwargs):
+        solver = nlpsol(name, *args, **kwargs)
+        if name != "refinement":
+            return solver
+
+        def solve(**options):
+            starts.append(np.array(options["x0"], float))
+            return solver(**options)
+
+        return type("Recorded", (), {"__call__": staticmethod(solve),
+                                     "stats": staticmethod(solver.stats)})()
+
+    monkeypatch.setattr(casadi, "nlpsol", recording)
+    monkeypatch.setattr(refinement, "_within", lambda rates, u_max: peaks.append(
+        float(np.max(np.abs(rates))) / u_max) or within(rates, u_max))
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
+    assert len(starts) == 2 and peaks[0] <= 1.0 and peaks[1] > 1.2  # the grid kept it
+    np.testing.assert_array_equal(starts[1], starts[0])  # the bounded pass: the grid again
+    assert "Maximum_Iterations" not in fastest.refinement_status
+    assert fastest.singular_arcs == "law"
+    assert np.max(np.abs(fastest.u(np.linspace(0.0, fastest.T, 4001)))) <= u_max * (1 + 1e-9)
+    assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
+    assert fastest.T <= fastest.transcription.T
 
 def test_a_long_motion_gets_a_finer_basin_search(nam2003):
     """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s alone pick a basin 8 % slower.

@@ -40,6 +40,19 @@ for 15 more iterations after T had settled (80 against 63, 33 against 23),
 their T the same to 12 digits; every answer is still checked by simulation
 and against its transcription."""
 
+HISTORY = 20
+"""Limited-memory IPOPT's history in the refinement (IPOPT's default is 6).
+
+A structure has up to about 20 arcs and 10 directions free of its end and
+entry conditions; six pairs cannot hold that reduced Hessian. With 20, the
+chattering 2.5 somersaults at P0 +130 of the benchmark takes 24 iterations
+instead of 40 and 3 at P0 −160 19 instead of 23 (T the same to 1e-13), and
+six of the 51 dives of ``benchmarks/`` converge to IPOPT's full tolerance
+instead of its acceptable level. The low-rank update is put into the KKT
+matrix (``limited_memory_aug_solver`` ``"extended"``): one factorisation of
+a slightly larger matrix instead of Sherman–Morrison's two backsolves per
+pair, the same iterates (T to 1e-15 on the 51 dives) in less time."""
+
 PROJECTION_TOLERANCE = 1e-11
 """rad: how closely a projected refinement meets its end and entry conditions."""
 
@@ -135,7 +148,9 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
                                       "max_iter": MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
                                       "acceptable_iter": ACCEPTABLE_ITERATIONS,
-                                      "hessian_approximation": "limited-memory"}})
+                                      "hessian_approximation": "limited-memory",
+                                      "limited_memory_max_history": HISTORY,
+                                      "limited_memory_aug_solver": "extended"}})
         solution = solver(x0=guess, lbx=0.0, ubx=upper,
                           lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
                           ubg=np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)]))
@@ -167,7 +182,15 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
         if bounds == "all" or not rates.numel() or _within(np.asarray(rates_at(found)).ravel(),
                                                            u_max):
             break
-        guess = found
+        # After the unbounded pass, the bounded one starts again from the
+        # grid's durations, whose rates kept the bound (that is why it came
+        # first): the unbounded answer may have run far along a direction the
+        # bound forbids (1 somersault at P0 +62 of the further dives: a 75 ms
+        # arc shrunk to nothing, the rates at 1.31 u_max; from there 92
+        # iterations, from the grid's 28, T 4e-12 s lower). After the pass
+        # with the ends' bounds, its answer is the better start.
+        if bounds == "ends":
+            guess = found
     _check_rests(durations, drift_gradients, found, kinds)
     return Refined(durations=found, kinds=kinds, status=status,
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
@@ -310,7 +333,8 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     """The refinement of a structure without its blips, if none of them is wanted.
 
     Kept in the structure, a blip (see :func:`blips`) shrinks to (nearly)
-    nothing along a nearly flat direction of T, and the refinement creeps:
+    nothing along a nearly flat direction of T, and the refinement creeps
+    (counts with IPOPT's default history of 6, before :data:`HISTORY`):
     100 limited-memory iterations on 1.5 somersaults at P0 −82 of the
     benchmark, 17 without it; on 2.5 somersaults at P0 +130 (a blip of joint 1
     leaving its last singular arc, (S,−) → (−,−) → (+,−), among 20 arcs) the
