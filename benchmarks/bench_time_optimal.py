@@ -11,7 +11,8 @@ momenta of both signs and speed bounds):
   the basin search's NLP serves every body and is built once per process, by a first call
   before the table (the paper's dive with a body 10 % heavier, timed and printed on its
   own: it also loads the solvers, which the table's first case would otherwise pay for
-  alone; each case still builds its own body's NLPs);
+  alone; each case still builds its own body's NLPs); the median of three runs per case,
+  each building its body's NLPs again (the per-body caches are cleared before each);
 * the reference: a direct transcription on 400 intervals (one RK4 step each) from the same
   seven initial guesses, its T and its solve time, measured in the same run: the textbook
   NLP (``formulation="standard"``: CasADi's automatic derivatives, IPOPT), issue 5's
@@ -35,9 +36,11 @@ import numpy as np
 import somersault
 from somersault.errors import UnreachableTargetError
 from somersault.paper import EXAMPLE
-from somersault.planners.time_optimal import transcribe
+from somersault.planners.time_optimal import _forget_bodies, transcribe
 
 REFERENCE_INTERVALS = 400
+REPEATS = 3
+"""Runs of the method per case; the table gives their median."""
 
 
 def cases(count: int = 20, seed: int = 7):
@@ -72,6 +75,7 @@ def main() -> None:
     print(f"first call in this process (the paper's dive with a body 10 % heavier: loads "
           f"the solvers, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
     rows, ratios, speedups, speedups_structured, references_disagree = [], [], [], [], []
+    method_spread = []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
               "|T*-T_ref|/T_ref | method [s] | reference, standard [s] | speed-up | "
               "reference, structured [s] | speed-up | singular arcs | Pontryagin | "
@@ -83,10 +87,15 @@ def main() -> None:
             two_switch = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum).T
         except UnreachableTargetError:
             two_switch = math.nan
-        start = time.perf_counter()
-        fastest = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
-                                  method="time-optimal")
-        method_time = time.perf_counter() - start
+        method_times = []
+        for _ in range(REPEATS):
+            _forget_bodies()  # each repeat builds its body's NLPs, as a new body does
+            start = time.perf_counter()
+            fastest = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
+                                      method="time-optimal")
+            method_times.append(time.perf_counter() - start)
+        method_time = statistics.median(method_times)
+        method_spread.append(max(method_times) - min(method_times))
         start = time.perf_counter()
         reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
                                intervals=REFERENCE_INTERVALS, substeps=1,
@@ -130,6 +139,8 @@ def main() -> None:
         print(f"cases at least 10 x faster than the reference ({label}): "
               f"{sum(v >= 10.0 for v in values)} of {len(values)}")
     print(f"cases above 1 s: {sum(r[3] > 1.0 for r in rows)} of {len(rows)}")
+    print(f"largest spread of a case's {REPEATS} method runs (max - min): "
+          f"{max(method_spread):.2f} s")
     print(f"the two references' T agree to {max(references_disagree):.1e} (relative)")
     print(f"method solve time, all {len(rows)} cases: {sum(r[3] for r in rows):.2f} s")
 

@@ -883,3 +883,25 @@ def test_a_structure_with_too_few_free_arcs_is_refused(nam2003):
     four = two + [(("+", "+"), 0.2), (("-", "-"), 0.2)]
     with pytest.raises(OptimizationError, match="has 2 arcs free to change"):
         refine(nam2003, x0, target, four, u_max=4.0, momentum=70.0, held=(2, 3))
+
+
+def test_forget_bodies_drops_the_per_body_builds_only():
+    """The benchmark's repeats build each body's NLPs again; the shared basin search stays."""
+    from somersault.planners.time_optimal import _forget_bodies, _model, refinement
+    from somersault.planners.time_optimal import transcription as module
+
+    def paper_dive():
+        return plan(EXAMPLE.body(), EXAMPLE.x0, EXAMPLE.target, u_max=EXAMPLE.u_max,
+                    momentum=EXAMPLE.momentum, method="time-optimal")
+
+    first = paper_dive()
+    assert first.singular_arcs == "law"
+    per_body = (_model.symbolic_model, _model.arc_functions, refinement.arc_law,
+                module._stagewise_solver)
+    assert all(cache.cache_info().currsize > 0 for cache in per_body)
+    shared = module._fatrop_solver.cache_info().currsize
+    assert shared > 0
+    _forget_bodies()
+    assert all(cache.cache_info().currsize == 0 for cache in per_body)
+    assert module._fatrop_solver.cache_info().currsize == shared
+    assert paper_dive().T == first.T

@@ -111,6 +111,19 @@ __all__ = [
 _TWO_PI = 2.0 * math.pi
 
 
+def _forget_bodies() -> None:
+    """Drop the NLPs and functions built for each body (the basin search's shared NLP stays).
+
+    For ``benchmarks/``: a repeated plan then pays its body's builds again,
+    as a plan for a new body does.
+    """
+    from . import _model, refinement, transcription  # noqa: PLC0415
+
+    for cache in (_model.symbolic_model, _model.arc_functions, refinement.arc_law,
+                  transcription._stagewise_solver):
+        cache.cache_clear()
+
+
 SIMULATION_TOLERANCE = 1e-7
 """rad: the largest final error, by independent simulation, of a returned motion."""
 
