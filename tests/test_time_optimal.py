@@ -886,22 +886,37 @@ def test_a_structure_with_too_few_free_arcs_is_refused(nam2003):
 
 
 def test_forget_bodies_drops_the_per_body_builds_only():
-    """The benchmark's repeats build each body's NLPs again; the shared basin search stays."""
-    from somersault.planners.time_optimal import _forget_bodies, _model, refinement
+    """After ``_forget_bodies`` a plan builds what a plan for a new body builds, no less, no more.
+
+    Every lru_cache of the package is watched: a repeated plan must miss
+    each cache as often as the same plan for a body never planned before
+    (so the benchmark's repeats pay the same builds), and the shared basin
+    search's NLP must stay.
+    """
+    import dataclasses
+    from somersault.planners.time_optimal import _forget_bodies
     from somersault.planners.time_optimal import transcription as module
 
-    def paper_dive():
-        return plan(EXAMPLE.body(), EXAMPLE.x0, EXAMPLE.target, u_max=EXAMPLE.u_max,
-                    momentum=EXAMPLE.momentum, method="time-optimal")
+    def caches():
+        return {f"{name}.{attribute}": value for name, loaded in list(sys.modules.items())
+                if name.startswith("somersault") for attribute, value in vars(loaded).items()
+                if hasattr(value, "cache_info") and hasattr(value, "cache_clear")}
 
-    first = paper_dive()
+    def misses_of(body):
+        before = {name: cache.cache_info().misses for name, cache in caches().items()}
+        fastest = plan(body, EXAMPLE.x0, EXAMPLE.target, u_max=EXAMPLE.u_max,
+                       momentum=EXAMPLE.momentum, method="time-optimal")
+        after = {name: cache.cache_info().misses for name, cache in caches().items()}
+        return fastest, {name: after[name] - before.get(name, 0) for name in after}
+
+    body = dataclasses.replace(EXAMPLE.body(), M=1.001 * EXAMPLE.body().M)
+    first, _ = misses_of(body)
     assert first.singular_arcs == "law"
-    per_body = (_model.symbolic_model, _model.arc_functions, refinement.arc_law,
-                module._stagewise_solver)
-    assert all(cache.cache_info().currsize > 0 for cache in per_body)
     shared = module._fatrop_solver.cache_info().currsize
-    assert shared > 0
     _forget_bodies()
-    assert all(cache.cache_info().currsize == 0 for cache in per_body)
+    again, repeated = misses_of(body)
+    _, new = misses_of(dataclasses.replace(EXAMPLE.body(), M=1.002 * EXAMPLE.body().M))
+    assert again.T == first.T
+    assert repeated == new
+    assert sum(repeated.values()) >= 4  # the body's model, arcs, laws and fine NLP again
     assert module._fatrop_solver.cache_info().currsize == shared
-    assert paper_dive().T == first.T

@@ -112,7 +112,7 @@ _TWO_PI = 2.0 * math.pi
 
 
 def _forget_bodies() -> None:
-    """Drop the NLPs and functions built for each body (the basin search's shared NLP stays).
+    """Drop what the time-optimal plan builds for each body (the basin search's NLP stays).
 
     For ``benchmarks/``: a repeated plan then pays its body's builds again,
     as a plan for a new body does.

@@ -36,8 +36,9 @@ ACCEPTABLE_ITERATIONS = 5
 """Consecutive iterates within IPOPT's acceptable tolerance (1e-6) that end a refinement.
 
 IPOPT's default, 15, kept the two chattering cases of the benchmark creeping
-for 15 more iterations after T had settled (80 against 63, 33 against 23),
-their T the same to 12 digits; every answer is still checked by simulation
+for 15 more iterations after T had settled (80 against 63, 33 against 23,
+with the default history of 6, before :data:`HISTORY` and the blips of
+:func:`refine_without_blips`), their T the same to 12 digits; every answer is still checked by simulation
 and against its transcription."""
 
 HISTORY = 20
@@ -129,10 +130,10 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     # only if the answer breaks them. If the start already breaks them, the
     # unbounded answer does too, most likely (2 somersaults at P0 +138 of the
     # benchmark: 1.04 u_max at the start; the unbounded answer, 1.9e-9 s
-    # faster, 1.09 u_max where a 0.3 ms arc vanished, 29 iterations, then 19
+    # faster, 1.09 u_max where a 0.3 ms arc vanished, 18 iterations, then 18
     # more with the bounds): then the rates at each singular arc's ends are
-    # bounded from the start (19 iterations), and every step's rates only if
-    # the answer breaks the bound inside an arc.
+    # bounded from the start (16 iterations in all), and every step's rates
+    # only if the answer breaks the bound inside an arc.
     rates_at = ca.Function("rates", [durations], [rates])
     passes: tuple[str, ...] = ("free", "all") if rates.numel() else ("free",)
     if rates.numel() and not _within(np.asarray(rates_at(guess)).ravel(), u_max):
