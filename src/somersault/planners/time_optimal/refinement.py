@@ -38,8 +38,8 @@ ACCEPTABLE_ITERATIONS = 5
 IPOPT's default, 15, kept the two chattering cases of the benchmark creeping
 for 15 more iterations after T had settled (80 against 63, 33 against 23,
 with the default history of 6, before :data:`HISTORY` and the blips of
-:func:`refine_without_blips`), their T the same to 12 digits; every answer is still checked by simulation
-and against its transcription."""
+:func:`refine_without_blips`), their T the same to 12 digits; every answer
+is still checked by simulation and against its transcription."""
 
 HISTORY = 20
 """Limited-memory IPOPT's history in the refinement (IPOPT's default is 6).
