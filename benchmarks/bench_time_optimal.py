@@ -11,14 +11,17 @@ momenta of both signs and speed bounds):
   the basin search's NLP serves every body and is built once per process, by a first call
   before the table (the paper's dive with a body 10 % heavier, timed and printed on its
   own: it also loads the solvers, which the table's first case would otherwise pay for
-  alone; each case still builds its own body's NLPs); the median of three runs per case,
-  each building its body's NLPs again (the per-body caches are cleared before each);
+  alone; each case still builds its own body's NLPs);
 * the reference: a direct transcription on 400 intervals (one RK4 step each) from the same
   seven initial guesses, its T and its solve time, measured in the same run: the textbook
   NLP (``formulation="standard"``: CasADi's automatic derivatives, IPOPT), issue 5's
   baseline; and, to show what the method gains beyond a faster transcription, the same
   400 intervals with the method's own ``"structured"`` formulation (IPOPT with stage-wise
   derivatives, the same iterates to rounding).
+
+Every time is the median of three rounds per case; each round runs the method and then
+both references, so the three see the machine in the same state, and each run builds its
+NLPs again (the per-body caches and the references' NLPs are cleared before it).
 
 Rerun: .venv/bin/python benchmarks/bench_time_optimal.py
 """
@@ -37,10 +40,12 @@ import somersault
 from somersault.errors import UnreachableTargetError
 from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import _forget_bodies, transcribe
+from somersault.planners.time_optimal.transcription import (_stagewise_solver,
+                                                            _transcription_solver)
 
 REFERENCE_INTERVALS = 400
 REPEATS = 3
-"""Runs of the method per case; the table gives their median."""
+"""Rounds per case, each timing the method and both references; the table gives medians."""
 
 
 def cases(count: int = 20, seed: int = 7):
@@ -75,7 +80,7 @@ def main() -> None:
     print(f"first call in this process (the paper's dive with a body 10 % heavier: loads "
           f"the solvers, builds the shared basin-search NLP): {time.perf_counter() - start:.2f} s")
     rows, ratios, speedups, speedups_structured, references_disagree = [], [], [], [], []
-    method_spread = []
+    method_spread, reference_spread, reference_structured_spread = [], [], []
     header = ("| case | T two-switch [s] | T* [s] | T*/T | T reference N=400 [s] | "
               "|T*-T_ref|/T_ref | method [s] | reference, standard [s] | speed-up | "
               "reference, structured [s] | speed-up | singular arcs | Pontryagin | "
@@ -87,25 +92,36 @@ def main() -> None:
             two_switch = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum).T
         except UnreachableTargetError:
             two_switch = math.nan
-        method_times = []
+        # Each round times the method and both references in turn, so all three see
+        # the machine in the same state; each builds its NLPs again (the caches
+        # cleared), and the table gives the medians of the rounds.
+        method_times, reference_times, reference_structured_times = [], [], []
         for _ in range(REPEATS):
             _forget_bodies()  # each repeat builds its body's NLPs, as a new body does
             start = time.perf_counter()
             fastest = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
                                       method="time-optimal")
             method_times.append(time.perf_counter() - start)
+            _transcription_solver.cache_clear()
+            start = time.perf_counter()
+            reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                   intervals=REFERENCE_INTERVALS, substeps=1,
+                                   formulation="standard")
+            reference_times.append(time.perf_counter() - start)
+            _stagewise_solver.cache_clear()
+            start = time.perf_counter()
+            reference_structured = transcribe(body, x0, target, u_max=u_max,
+                                              momentum=momentum,
+                                              intervals=REFERENCE_INTERVALS, substeps=1,
+                                              formulation="structured")
+            reference_structured_times.append(time.perf_counter() - start)
         method_time = statistics.median(method_times)
-        method_spread.append(max(method_times) - min(method_times))
-        start = time.perf_counter()
-        reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                               intervals=REFERENCE_INTERVALS, substeps=1,
-                               formulation="standard")
-        reference_time = time.perf_counter() - start
-        start = time.perf_counter()
-        reference_structured = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                 intervals=REFERENCE_INTERVALS, substeps=1,
-                                 formulation="structured")
-        reference_structured_time = time.perf_counter() - start
+        reference_time = statistics.median(reference_times)
+        reference_structured_time = statistics.median(reference_structured_times)
+        for times, spread in ((method_times, method_spread),
+                              (reference_times, reference_spread),
+                              (reference_structured_times, reference_structured_spread)):
+            spread.append((max(times) - min(times)) / statistics.median(times))
         references_disagree.append(abs(reference_structured.T - reference.T) / reference.T)
         error = float(np.max(np.abs(
             somersault.simulate(body, x0, fastest, momentum=momentum).final_error)))
@@ -139,8 +155,10 @@ def main() -> None:
         print(f"cases at least 10 x faster than the reference ({label}): "
               f"{sum(v >= 10.0 for v in values)} of {len(values)}")
     print(f"cases above 1 s: {sum(r[3] > 1.0 for r in rows)} of {len(rows)}")
-    print(f"largest spread of a case's {REPEATS} method runs (max - min): "
-          f"{max(method_spread):.2f} s")
+    for label, spread in (("method", method_spread), ("standard reference", reference_spread),
+                          ("structured reference", reference_structured_spread)):
+        print(f"largest spread of a case's {REPEATS} runs of the {label} "
+              f"((max - min) / median): {max(spread):.2f}")
     print(f"the two references' T agree to {max(references_disagree):.1e} (relative)")
     print(f"method solve time, all {len(rows)} cases: {sum(r[3] for r in rows):.2f} s")
 
