@@ -113,6 +113,13 @@ BAD = {
     "unknown preset": lambda tmp: replace_option(PAPER, "--body", "acrobat"),
     "zero momentum": lambda tmp: replace_option(PAPER, "--momentum", "0"),
     "unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "-3"),
+    "time-optimal, u_max too large": lambda tmp: replace_option(PAPER, "--u-max", "1e4")
+    + ["--method", "time-optimal"],
+    "time-optimal, u_max too small": lambda tmp: replace_option(PAPER, "--u-max", "1e-3")
+    + ["--method", "time-optimal"],
+    "time-optimal, unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0",
+                                                                   "-3")
+    + ["--method", "time-optimal"],
 }
 EXPECTED = {
     "mass <= 0": "M must be > 0", "length not finite": "l1 must be finite",
@@ -123,6 +130,9 @@ EXPECTED = {
     "unknown key": "unknown key(s) ['head']", "missing key": "missing key(s) ['J2']",
     "unknown preset": "presets", "zero momentum": "no drift",
     "unreachable target": "--modulo-2pi",
+    "time-optimal, u_max too large": "u_max must be <= 1000 rad/s for the time-optimal method",
+    "time-optimal, u_max too small": "u_max is too small for the time-optimal method",
+    "time-optimal, unreachable target": "out of reach",
 }
 
 

@@ -11,11 +11,13 @@ import numpy as np
 import pytest
 
 import somersault
-from somersault import InvalidInputError, NoDriftError, OptimizationError, plan, simulate, verify
+from somersault import (InvalidInputError, NoDriftError, OptimizationError, UnreachableTargetError,
+                        plan, simulate, verify)
 from somersault.cli import main
 from somersault.figures import plot_comparison
 from somersault.paper import EXAMPLE
-from somersault.planners.time_optimal import Transcription, detect_structure, transcribe
+from somersault.planners.time_optimal import (LONGEST_MOTION, Transcription, TranscriptionError,
+                                              detect_structure, transcribe)
 
 PAPER_ARGS = ["--momentum", "70", "--u-max", "4", "--x0", "-0.5", "0", "-1.5707963267948966",
               "--target", "0", "0", "7.853981633974483"]
@@ -171,6 +173,57 @@ def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
     assert "Infeasible" in str(info.value) or "Maximum" in str(info.value) \
         or "Restoration" in str(info.value)
     assert "then IPOPT" in str(info.value)  # fatrop failed first, and IPOPT ran each guess again
+    # Each status once, with its count of the runs.
+    error = info.value
+    assert isinstance(error, TranscriptionError) and len(error.runs) >= 5
+    statuses = {status for _, _, status in error.runs}
+    for status in statuses:
+        assert str(error).count(status) == 1
+    counts = sum(int(part.split(" of ")[0].rsplit("(", 1)[1])
+                 for part in str(error).split("; "))
+    assert counts == len(error.runs)
+    assert error.infeasible == all(status.endswith("Infeasible_Problem_Detected")
+                                   for status in statuses)
+
+
+def test_speed_bounds_outside_the_methods_range_are_refused_before_any_solve(nam2003):
+    # The paper's dive at 1e4 rad/s stalled fatrop for minutes; at 1e-6 rad/s
+    # the joints alone would need 5e5 s.
+    with pytest.raises(InvalidInputError, match="u_max must be <= 1000 rad/s") as info:
+        plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=1e4, momentum=70.0,
+             method="time-optimal")
+    assert info.value.field == "u_max" and info.value.value == 1e4
+    with pytest.raises(InvalidInputError, match="joints need at least 5e\\+05 s") as info:
+        plan(nam2003, (0.0, 0.0, 0.0), (0.5, 0.0, 6.0), u_max=1e-6, momentum=70.0,
+             method="time-optimal")
+    assert info.value.field == "u_max"
+    # At the bounds: 1 rad of joint travel at 1/32 rad/s takes 32 s, refused; at 1/30
+    # rad/s the 30 s allowed, and 1000 rad/s itself, pass the check.
+    with pytest.raises(InvalidInputError, match="at least 32 s"):
+        plan(nam2003, (0.0, 0.0, 0.0), (1.0, 0.0, 6.0), u_max=1.0 / 32.0, momentum=70.0,
+             method="time-optimal")
+    from somersault.planners.time_optimal import _check_scale
+
+    _check_scale((0.0, 0.0, 0.0), (1.0, 0.0, 6.0), 1.0 / LONGEST_MOTION)
+    _check_scale((0.0, 0.0, 0.0), (1.0, 0.0, 6.0), 1e3)
+
+
+def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search(nam2003):
+    # The falling cat of about 2.4 s at 2 rad/s takes 40 times as long at 0.05 rad/s
+    # (no drift: T scales with 1/u_max); its joints end where they start.
+    with pytest.raises(OptimizationError, match="would last about") as info:
+        plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, 0.3), u_max=0.05, momentum=0.0,
+             method="time-optimal")
+    assert f"{LONGEST_MOTION:g} s" in str(info.value)
+
+
+def test_an_unreachable_target_is_said_to_be_out_of_reach(nam2003):
+    # The drift turns the body forwards at 70 kg·m²/s; 6 rad backwards is out of reach.
+    with pytest.raises(UnreachableTargetError, match="out of reach") as info:
+        plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, -6.0), u_max=2.0, momentum=70.0,
+             method="time-optimal")
+    assert "modulo_2pi=True (--modulo-2pi on the command line)" in str(info.value)
+    assert not isinstance(info.value, OptimizationError)
 
 
 def test_structure_of_a_synthetic_control():

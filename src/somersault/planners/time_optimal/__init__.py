@@ -81,7 +81,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..._validation import integer_option
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import OptimizationError, SomersaultError
+from ...errors import InvalidInputError, OptimizationError, SomersaultError, UnreachableTargetError
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
@@ -91,11 +91,12 @@ from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
                          refine_without_blips, sub_arcs)
 from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
                         structure_text)
-from .transcription import Transcription, transcribe
+from .transcription import Transcription, TranscriptionError, transcribe
 
 __all__ = [
     "TimeOptimalPlan",
     "Transcription",
+    "TranscriptionError",
     "PontryaginCheck",
     "OptimizationError",
     "plan_time_optimal",
@@ -139,6 +140,20 @@ FINE_INTERVAL = 0.02
 COARSE_INTERVAL = 0.2
 """s: the longest interval of the multi-start transcription that picks the basin."""
 
+FASTEST_JOINTS = 1e3
+"""rad/s: the largest u_max the method plans with.
+
+Its grids, step lengths and tolerances are set in seconds, for motions of
+milliseconds to :data:`LONGEST_MOTION`; beyond this bound its solvers stall
+(the paper's dive at 1e4 rad/s: fatrop's restoration phase ran for minutes)."""
+
+LONGEST_MOTION = 30.0
+"""s: the longest motion the method plans.
+
+Checked before any solve against the joints' travel at u_max, and against
+the basin search's 8-interval T before the finer multi-starts (at 30 s, 150
+intervals each; a 24 s falling-cat motion takes about 7 s in all)."""
+
 BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
 """Settings of every transcription that picks the basin (not the fine one).
 
@@ -159,7 +174,10 @@ class TimeOptimalPlan(Motion):
         The minimum time (s).
     arcs : tuple of Arc
         Contiguous arcs covering [0, T], each with a kind per joint (``"+"``,
-        ``"-"`` or ``"singular"``); singular arcs carry their feedback law.
+        ``"-"``, ``"singular"``, or ``"0"`` where the joints rest: a tuck held
+        where the drift γ1 is stationary, or the single arc of zero duration
+        of a body already at its target); singular arcs carry their feedback
+        law.
     turns : int
     transcription : Transcription
         The transcription whose structure was refined (warm-started from
@@ -331,10 +349,16 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     Raises
     ------
     InvalidInputError
-        An option out of its range.
+        An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`,
+        or so small that the joints alone need longer than
+        :data:`LONGEST_MOTION` to reach the target's posture.
+    UnreachableTargetError
+        No motion within the bound reaches the target: IPOPT finds the basin
+        search locally infeasible from every initial guess (for every whole
+        number of turns tried with ``modulo_2pi``).
     OptimizationError
-        No convergence (with IPOPT's status) or a motion that fails the
-        simulation check.
+        No convergence (with IPOPT's status), a motion longer than
+        :data:`LONGEST_MOTION`, or a motion that fails the simulation check.
     """
 
     start = time.perf_counter()
@@ -343,9 +367,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     seed = integer_option("seed", seed, 0)
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
+    _check_scale(x0, target, u_max)
     model = symbolic_model(body, float(momentum))
     best = None
-    failures = []
+    failures: list[TranscriptionError] = []
     for turns in _candidate_turns(body, x0, target, u_max, momentum, modulo_2pi):
         shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
         if shifted == tuple(x0):  # a whole number of turns away: already there
@@ -353,14 +378,19 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         try:
             transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
                                        intervals=intervals, seed=seed, **BASIN_SEARCH)
-        except OptimizationError as error:
-            failures.append(str(error))
+        except TranscriptionError as error:
+            failures.append(error)
             continue
         if best is None or transcription.T < best[1].T:
             best = (turns, transcription, shifted)
     if best is None:
-        raise OptimizationError("; ".join(failures))
+        raise _basin_failure(failures, u_max, momentum, modulo_2pi)
     turns, coarse, shifted = best
+    if coarse.T > LONGEST_MOTION:
+        raise OptimizationError(
+            f"the motion would last about {coarse.T:.3g} s (the basin search's "
+            f"{coarse.intervals}-interval answer), longer than the {LONGEST_MOTION:g} s the "
+            f"time-optimal method plans")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
         coarse = _long_motion_basin(body, x0, shifted, coarse, u_max, momentum, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
@@ -398,6 +428,45 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
+
+
+def _check_scale(x0, target, u_max: float) -> None:
+    """InvalidInputError for a speed bound outside the method's range (see :data:`FASTEST_JOINTS`).
+
+    Also where the joints alone need longer than :data:`LONGEST_MOTION` to
+    reach the target's posture at ``u_max``.
+    """
+    if u_max > FASTEST_JOINTS:
+        raise InvalidInputError("u_max", u_max,
+                                f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method "
+                                f"(its grids and tolerances are set for motions of milliseconds "
+                                f"to {LONGEST_MOTION:g} s)")
+    travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1])) / u_max
+    if travel > LONGEST_MOTION:
+        raise InvalidInputError("u_max", u_max,
+                                f"is too small for the time-optimal method: the joints need at "
+                                f"least {travel:.3g} s to reach the target's posture, and it "
+                                f"plans motions of up to {LONGEST_MOTION:g} s")
+
+
+def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool) -> SomersaultError:
+    """The error of a basin search that converged for no whole number of turns.
+
+    UnreachableTargetError if every run of every search was locally
+    infeasible (IPOPT from each of the initial guesses): no motion within
+    the speed bound was found to reach the target at all. Otherwise
+    OptimizationError with each search's statuses.
+    """
+    if all(error.infeasible for error in failures):
+        runs = sum(len(error.runs) for error in failures)
+        hint = ("" if modulo_2pi else "; pass modulo_2pi=True (--modulo-2pi on the command "
+                "line) to allow whole-turn shifts of the target angle")
+        return UnreachableTargetError(
+            f"the target is out of reach within |u| <= u_max = {u_max:g} rad/s at P0 = "
+            f"{momentum:g} kg·m²/s, most likely: no motion reaches it from any of the "
+            f"time-optimal method's {runs} initial guesses (IPOPT finds each run locally "
+            f"infeasible){hint}")
+    return OptimizationError("; ".join(str(error) for error in failures))
 
 
 def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, seed):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -13,7 +14,7 @@ from ...body import Body
 from ...errors import InvalidInputError, OptimizationError, UnreachableTargetError
 from ._model import casadi_module, gamma_coefficients, gamma_expression
 
-__all__ = ["Transcription", "transcribe"]
+__all__ = ["Transcription", "TranscriptionError", "transcribe"]
 
 
 @dataclass(frozen=True)
@@ -431,12 +432,40 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
             best = (name, float(T_run), status, u, x)
     elapsed = time.perf_counter() - start
     if best is None:
-        raise OptimizationError(
-            "the transcription did not converge from any initial guess: "
-            + "; ".join(f"{name}: {status}" for name, _, status in runs))
+        raise TranscriptionError(tuple(runs), intervals)
     name, T_best, status, u, x = best
     return Transcription(intervals=intervals, T=T_best, u=u, x=x, status=status, guess=name,
                          runs=tuple(runs), solve_time=elapsed)
+
+
+class TranscriptionError(OptimizationError):
+    """No run of a transcription converged; its message counts each solver status.
+
+    Attributes
+    ----------
+    runs : tuple of (str, float, str)
+        (initial guess, T, status) of each run.
+    infeasible : bool
+        Every run ended with IPOPT's local infeasibility
+        (``Infeasible_Problem_Detected``): no motion of this grid reaches
+        the target from any of the initial guesses.
+    """
+
+    def __init__(self, runs, intervals: int):
+        self.runs = runs
+        self.intervals = intervals
+        statuses = [status for _, _, status in runs]
+        self.infeasible = bool(statuses) and all(status.endswith(_INFEASIBLE)
+                                                 for status in statuses)
+        counts = Counter(statuses)
+        super().__init__(
+            f"the transcription on {intervals} intervals did not converge from any initial "
+            f"guess ({len(runs)} runs): "
+            + "; ".join(f"{status} ({count} of {len(runs)})" for status, count in counts.items()))
+
+
+_INFEASIBLE = "Infeasible_Problem_Detected"
+"""IPOPT's status for a problem it finds locally infeasible."""
 
 
 _FATROP_STATUS = ("Success", "MaxIterExceeded", "StopAtTinyStep", "StopAtAcceptablePoint",
