@@ -208,6 +208,38 @@ def test_speed_bounds_outside_the_methods_range_are_refused_before_any_solve(nam
     _check_scale((0.0, 0.0, 0.0), (1.0, 0.0, 6.0), 1e3)
 
 
+def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(nam2003):
+    """(u_max, P0) and (u_max / c, P0 / c) are one problem, its time stretched by c.
+
+    The paper's dive at 20 rad/s failed when planned directly (no refinement
+    passed); at 8 rad/s and P0 = 28 it plans, and the answer must land at the
+    request's own bound. Without momentum T·u_max is a constant: the falling
+    cat at 40 rad/s (planned at 8) against 2 rad/s (planned directly, its
+    singular arcs on the law).
+    """
+    fast = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=20.0, momentum=70.0,
+                method="time-optimal")
+    result = simulate(nam2003, fast.x0, fast, momentum=70.0)
+    assert np.max(np.abs(result.final_error)) <= 1e-7
+    for arc in fast.arcs:
+        for j in (0, 1):
+            if arc.kind[j] in ("+", "-"):
+                assert abs(arc.u[j]) == 20.0
+            else:
+                assert abs(arc.u[j]) <= 20.0 * (1 + 1e-9)
+    assert fast.T <= fast.transcription.T * (1 + 1e-4)
+    assert fast.T < plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=20.0, momentum=70.0).T
+    # The transcriptions are reported in the request's units too (2.5 times longer and
+    # slower in the working problem's).
+    for grid in (fast.transcription, fast.coarse_transcription):
+        assert grid.T == pytest.approx(fast.T, rel=0.05)
+        assert np.max(np.abs(grid.u)) == pytest.approx(20.0, rel=1e-4)  # not 8
+    cat = [plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=u, momentum=0.0,
+                method="time-optimal") for u in (40.0, 2.0)]
+    assert cat[0].T * 40.0 == pytest.approx(cat[1].T * 2.0, rel=1e-8)
+    assert np.max(np.abs(simulate(nam2003, cat[0].x0, cat[0], momentum=0.0).final_error)) <= 1e-7
+
+
 def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search(nam2003):
     # The falling cat of about 2.4 s at 2 rad/s takes 40 times as long at 0.05 rad/s
     # (no drift: T scales with 1/u_max); its joints end where they start.

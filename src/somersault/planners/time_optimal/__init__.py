@@ -59,6 +59,10 @@ The method, in three steps:
    The returned control is exactly piecewise constant, or follows the
    singular law.
 
+Above :data:`WORKING_SPEED` the three steps solve the equivalent problem with
+u_max and P0 divided by c = u_max / WORKING_SPEED (θ's drift is linear in P0), whose
+time is c times as long, and the refined answer is landed at the request's bound.
+
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
 and by an independent :func:`~somersault.simulate`; a motion that does not
 land within 1e-7 rad raises :class:`OptimizationError`. Requires the
@@ -139,6 +143,15 @@ FINE_INTERVAL = 0.02
 
 COARSE_INTERVAL = 0.2
 """s: the longest interval of the multi-start transcription that picks the basin."""
+
+WORKING_SPEED = 8.0
+"""rad/s: the fastest speed bound the method plans with directly.
+
+Its grids, steps and tolerances are in seconds. Above this bound it solves
+the equivalent problem (u_max / c, P0 / c) at c = u_max / WORKING_SPEED,
+whose time is c times as long (θ's drift is linear in P0), and lands the
+answer at the request's bound: the paper's dive at 20 rad/s failed
+directly and plans this way (as 8 rad/s at P0 = 28)."""
 
 FASTEST_JOINTS = 1e3
 """rad/s: the largest u_max the method plans with.
@@ -368,15 +381,20 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
     _check_scale(x0, target, u_max)
+    # Above WORKING_SPEED the equivalent problem is solved: (u_max, P0) / scale, its
+    # time stretched by scale (γ1 is linear in P0); the answer is landed in the
+    # request's units.
+    scale = max(1.0, u_max / WORKING_SPEED)
+    u_work, p_work = u_max / scale, momentum / scale
     model = symbolic_model(body, float(momentum))
     best = None
     failures: list[TranscriptionError] = []
-    for turns in _candidate_turns(body, x0, target, u_max, momentum, modulo_2pi):
+    for turns in _candidate_turns(body, x0, target, u_work, p_work, modulo_2pi):
         shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
         if shifted == tuple(x0):  # a whole number of turns away: already there
             return dataclasses.replace(_at_target(body, x0, momentum, u_max), turns=turns)
         try:
-            transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
+            transcription = transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
                                        intervals=intervals, seed=seed, **BASIN_SEARCH)
         except TranscriptionError as error:
             failures.append(error)
@@ -387,12 +405,14 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         raise _basin_failure(failures, u_max, momentum, modulo_2pi)
     turns, coarse, shifted = best
     if coarse.T > LONGEST_MOTION:
+        at_work = ("" if scale == 1.0 else f"; {coarse.T:.3g} s in the equivalent problem at "
+                   f"u_max = {WORKING_SPEED:g} rad/s, which the method solves")
         raise OptimizationError(
-            f"the motion would last about {coarse.T:.3g} s (the basin search's "
-            f"{coarse.intervals}-interval answer), longer than the {LONGEST_MOTION:g} s the "
-            f"time-optimal method plans")
+            f"the motion would last about {coarse.T / scale:.3g} s (the basin search's "
+            f"{coarse.intervals}-interval answer{at_work}), longer than the "
+            f"{LONGEST_MOTION:g} s the time-optimal method plans")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
-        coarse = _long_motion_basin(body, x0, shifted, coarse, u_max, momentum, intervals, seed)
+        coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
     fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
@@ -401,13 +421,15 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     for attempt in range(2):
         # Attempt 2 reads the structure off a grid twice as fine, for arcs
         # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
-        transcription = transcribe(body, x0, shifted, u_max=u_max, momentum=momentum,
-                                   intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
-        structure = detect_structure(transcription, u_max)
-        for refined in _refinements(body, x0, shifted, structure, transcription, u_max,
-                                    momentum, failures):
+        working = transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
+                             intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
+        structure = detect_structure(working, u_work)
+        transcription = _in_request_units(working, scale)
+        for refined in _refinements(body, x0, shifted, structure, working, u_work, p_work,
+                                    failures):
+            refined = _in_request_units(refined, scale)
             candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
-                                       turns, transcription, coarse)
+                                       turns, transcription, _in_request_units(coarse, scale))
             if not error <= SIMULATION_TOLERANCE:
                 failures.append(f"the refined motion ({refined.singular} on singular arcs) "
                                 f"fails the simulation check: final error {error:.3e} rad > "
@@ -428,6 +450,28 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
+
+
+def _in_request_units(result, scale: float):
+    """A transcription or refinement of the working problem, in the request's units.
+
+    The working problem is the request's with u_max and P0 divided by
+    ``scale`` and its time stretched by ``scale`` (see :data:`WORKING_SPEED`):
+    durations and T divide by it, rates multiply; the states are the same.
+    The refinement's multipliers of the end conditions divide by it, those
+    of the entry conditions (g, linear in P0 and u) by its square.
+    """
+    if scale == 1.0:
+        return result
+    if isinstance(result, Transcription):
+        return dataclasses.replace(result, T=result.T / scale, u=result.u * scale,
+                                   runs=tuple((guess, T / scale, status)
+                                              for guess, T, status in result.runs))
+    return dataclasses.replace(
+        result, durations=result.durations / scale,
+        controls=tuple(None if rates is None else rates * scale for rates in result.controls),
+        terminal_multipliers=result.terminal_multipliers / scale,
+        entry_multipliers=result.entry_multipliers / scale**2)
 
 
 def _check_scale(x0, target, u_max: float) -> None:
