@@ -156,9 +156,11 @@ directly and plans this way (as 8 rad/s at P0 = 28)."""
 FASTEST_JOINTS = 1e3
 """rad/s: the largest u_max the method plans with.
 
-Its grids, step lengths and tolerances are set in seconds, for motions of
-milliseconds to :data:`LONGEST_MOTION`; beyond this bound its solvers stall
-(the paper's dive at 1e4 rad/s: fatrop's restoration phase ran for minutes)."""
+Planned directly, the paper's dive at 1e4 rad/s stalled fatrop's restoration
+phase for minutes. Through :data:`WORKING_SPEED` it plans, but the faster the
+joints against the drift, the slower the working problem's drift P0 / c and
+the longer and more intricate its motion: the paper's dive takes 33 s to plan
+at 1e3 rad/s (working T 10.3 s) and 80 s at 1e4."""
 
 LONGEST_MOTION = 30.0
 """s: the longest motion the method plans.
