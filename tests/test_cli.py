@@ -132,7 +132,7 @@ EXPECTED = {
     "unreachable target": "--modulo-2pi",
     "time-optimal, u_max too large": "u_max must be <= 1000 rad/s for the time-optimal method",
     "time-optimal, u_max too small": "u_max is too small for the time-optimal method",
-    "time-optimal, unreachable target": "out of reach",
+    "time-optimal, unreachable target": "may be out of reach",
 }
 
 

@@ -234,6 +234,14 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
     for grid in (fast.transcription, fast.coarse_transcription):
         assert grid.T == pytest.approx(fast.T, rel=0.05)
         assert np.max(np.abs(grid.u)) == pytest.approx(20.0, rel=1e-4)  # not 8
+    # The refinement's multipliers of the end conditions, converted, are the costate
+    # that the Pontryagin check fits on its own in the request's units (12 rad/s: the
+    # singular arcs on the law).
+    law = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=12.0, momentum=70.0,
+               method="time-optimal")
+    assert law.singular_arcs == "law" and law.pontryagin.holds
+    np.testing.assert_allclose(law.terminal_multipliers, law.pontryagin.costate_final,
+                               rtol=1e-5)
     cat = [plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=u, momentum=0.0,
                 method="time-optimal") for u in (40.0, 2.0)]
     assert cat[0].T * 40.0 == pytest.approx(cat[1].T * 2.0, rel=1e-8)
@@ -243,19 +251,22 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
 def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search(nam2003):
     # The falling cat of about 2.4 s at 2 rad/s takes 40 times as long at 0.05 rad/s
     # (no drift: T scales with 1/u_max); its joints end where they start.
-    with pytest.raises(OptimizationError, match="would last about") as info:
+    with pytest.raises(OptimizationError, match="8-interval motion lasts 9[0-9.]* s") as info:
         plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, 0.3), u_max=0.05, momentum=0.0,
              method="time-optimal")
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 
 
-def test_an_unreachable_target_is_said_to_be_out_of_reach(nam2003):
-    # The drift turns the body forwards at 70 kg·m²/s; 6 rad backwards is out of reach.
-    with pytest.raises(UnreachableTargetError, match="out of reach") as info:
+def test_a_target_no_run_reaches_says_it_may_be_out_of_reach(nam2003):
+    # The drift turns the body forwards at 70 kg·m²/s; 6 rad backwards is out of
+    # reach of every run. An 8-interval grid cannot prove that (it cannot show many
+    # joint cycles), so the error says so rather than claiming the target unreachable.
+    with pytest.raises(OptimizationError, match="may be out of reach") as info:
         plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, -6.0), u_max=2.0, momentum=70.0,
              method="time-optimal")
+    assert "locally infeasible" in str(info.value) and "intervals=" in str(info.value)
     assert "modulo_2pi=True (--modulo-2pi on the command line)" in str(info.value)
-    assert not isinstance(info.value, OptimizationError)
+    assert not isinstance(info.value, UnreachableTargetError)
 
 
 def test_structure_of_a_synthetic_control():

@@ -85,11 +85,11 @@ from numpy.typing import ArrayLike, NDArray
 from ..._validation import integer_option
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import InvalidInputError, OptimizationError, SomersaultError, UnreachableTargetError
+from ...errors import InvalidInputError, OptimizationError, SomersaultError
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
-from ._model import symbolic_model
+from ._model import free_joints, symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
                          refine_without_blips, sub_arcs)
@@ -367,13 +367,11 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`,
         or so small that the joints alone need longer than
         :data:`LONGEST_MOTION` to reach the target's posture.
-    UnreachableTargetError
-        No motion within the bound reaches the target: IPOPT finds the basin
-        search locally infeasible from every initial guess (for every whole
-        number of turns tried with ``modulo_2pi``).
     OptimizationError
-        No convergence (with IPOPT's status), a motion longer than
-        :data:`LONGEST_MOTION`, or a motion that fails the simulation check.
+        No convergence (with IPOPT's status; if every run of the basin search
+        was locally infeasible, a message that says the target may be out of
+        reach), a basin-search motion longer than :data:`LONGEST_MOTION` in
+        the working problem, or a motion that fails the simulation check.
     """
 
     start = time.perf_counter()
@@ -404,15 +402,17 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         if best is None or transcription.T < best[1].T:
             best = (turns, transcription, shifted)
     if best is None:
-        raise _basin_failure(failures, u_max, momentum, modulo_2pi)
+        raise _basin_failure(failures, u_max, momentum, modulo_2pi, intervals)
     turns, coarse, shifted = best
     if coarse.T > LONGEST_MOTION:
-        at_work = ("" if scale == 1.0 else f"; {coarse.T:.3g} s in the equivalent problem at "
-                   f"u_max = {WORKING_SPEED:g} rad/s, which the method solves")
+        at_work = ("" if scale == 1.0 else f" ({coarse.T / scale:.3g} s at the requested "
+                   f"bound) in the equivalent problem at u_max = {WORKING_SPEED:g} rad/s that "
+                   f"the method solves")
         raise OptimizationError(
-            f"the motion would last about {coarse.T / scale:.3g} s (the basin search's "
-            f"{coarse.intervals}-interval answer{at_work}), longer than the "
-            f"{LONGEST_MOTION:g} s the time-optimal method plans")
+            f"the basin search's {coarse.intervals}-interval motion lasts {coarse.T:.3g} s"
+            f"{at_work}, longer than the {LONGEST_MOTION:g} s the time-optimal method plans on "
+            f"its grids; a motion of many joint cycles may be shorter than so few intervals "
+            f"show (a larger intervals= may find it)")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
         coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
@@ -473,7 +473,28 @@ def _in_request_units(result, scale: float):
         result, durations=result.durations / scale,
         controls=tuple(None if rates is None else rates * scale for rates in result.controls),
         terminal_multipliers=result.terminal_multipliers / scale,
-        entry_multipliers=result.entry_multipliers / scale**2)
+        entry_multipliers=(result.entry_multipliers if not result.entry_multipliers.size
+                           else result.entry_multipliers
+                           / scale ** (1.0 + _entry_powers(result.kinds))))
+
+
+def _entry_powers(kinds) -> NDArray:
+    """Per entry condition of a refinement's structure, the power k of c in g = c^k g'.
+
+    In the order of :func:`~.refinement._shooting`: a single singular arc's
+    g = 0 (not after a rest) and a rest's ∇γ1 = 0 (two conditions) scale
+    with P0 and u, k = 1; a rest entered along a singular curve has
+    ∇γ1 · ψ̇ = 0, k = 2. (Their multipliers scale by c^-(k+1).)
+    """
+    powers: list[int] = []
+    for index, arc_kinds in enumerate(kinds):
+        before = kinds[index - 1] if index > 0 else None
+        if arc_kinds == ("0", "0"):
+            along = before is not None and before != ("0", "0") and len(free_joints(before)) == 1
+            powers += [2] if along else [1, 1]
+        elif len(free_joints(arc_kinds)) == 1 and before != ("0", "0"):
+            powers.append(1)
+    return np.array(powers, dtype=float)
 
 
 def _check_scale(x0, target, u_max: float) -> None:
@@ -495,23 +516,28 @@ def _check_scale(x0, target, u_max: float) -> None:
                                 f"plans motions of up to {LONGEST_MOTION:g} s")
 
 
-def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool) -> SomersaultError:
+def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
+                   intervals: int) -> OptimizationError:
     """The error of a basin search that converged for no whole number of turns.
 
-    UnreachableTargetError if every run of every search was locally
-    infeasible (IPOPT from each of the initial guesses): no motion within
-    the speed bound was found to reach the target at all. Otherwise
-    OptimizationError with each search's statuses.
+    If every run of every search was locally infeasible (IPOPT, from each
+    initial guess), the message says that no motion was found and why that
+    need not prove the target out of reach: the basin search's few intervals
+    cannot show a motion of many joint cycles (the falling cat from
+    (0.5, −0.5, 0) plans to θ = 12 but its 8-interval search finds θ = 20
+    infeasible, though three motions of θ = 2, 6 and 12 in a row reach it).
+    Otherwise the searches' statuses.
     """
-    if all(error.infeasible for error in failures):
+    if failures and all(error.infeasible for error in failures):
         runs = sum(len(error.runs) for error in failures)
         hint = ("" if modulo_2pi else "; pass modulo_2pi=True (--modulo-2pi on the command "
                 "line) to allow whole-turn shifts of the target angle")
-        return UnreachableTargetError(
-            f"the target is out of reach within |u| <= u_max = {u_max:g} rad/s at P0 = "
-            f"{momentum:g} kg·m²/s, most likely: no motion reaches it from any of the "
-            f"time-optimal method's {runs} initial guesses (IPOPT finds each run locally "
-            f"infeasible){hint}")
+        return OptimizationError(
+            f"no motion within |u| <= u_max = {u_max:g} rad/s at P0 = {momentum:g} kg·m²/s was "
+            f"found: IPOPT finds each of the basin search's {runs} runs on {intervals} "
+            f"intervals locally infeasible. The target may be out of reach, or need more joint "
+            f"cycles than {intervals} intervals can show (a larger intervals= may find it)"
+            f"{hint}")
     return OptimizationError("; ".join(str(error) for error in failures))
 
 
