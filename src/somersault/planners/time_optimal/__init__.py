@@ -166,8 +166,9 @@ LONGEST_MOTION = 30.0
 """s: the longest motion the method plans.
 
 Checked before any solve against the joints' travel at u_max, and against
-the basin search's 8-interval T before the finer multi-starts (at 30 s, 150
-intervals each; a 24 s falling-cat motion takes about 7 s in all)."""
+the basin search's 8-interval T (of the working problem, see
+:data:`WORKING_SPEED`) before the finer multi-starts (at 30 s, 150 intervals
+each; a 24 s falling-cat motion takes about 7 s in all)."""
 
 BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
 """Settings of every transcription that picks the basin (not the fine one).
@@ -461,7 +462,7 @@ def _in_request_units(result, scale: float):
     ``scale`` and its time stretched by ``scale`` (see :data:`WORKING_SPEED`):
     durations and T divide by it, rates multiply; the states are the same.
     The refinement's multipliers of the end conditions divide by it, those
-    of the entry conditions (g, linear in P0 and u) by its square.
+    of the entry conditions by its power 1 + k (:func:`_entry_powers`).
     """
     if scale == 1.0:
         return result
@@ -506,8 +507,9 @@ def _check_scale(x0, target, u_max: float) -> None:
     if u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", u_max,
                                 f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method "
-                                f"(its grids and tolerances are set for motions of milliseconds "
-                                f"to {LONGEST_MOTION:g} s)")
+                                f"(faster joints make the motion it plans at its working speed, "
+                                f"{WORKING_SPEED:g} rad/s, long and slow to find: the paper's "
+                                f"dive takes 33 s to plan at 1000 rad/s)")
     travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1])) / u_max
     if travel > LONGEST_MOTION:
         raise InvalidInputError("u_max", u_max,
