@@ -89,7 +89,7 @@ from ...errors import InvalidInputError, OptimizationError, SomersaultError
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
-from ._model import free_joints, symbolic_model
+from ._model import symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
                          refine_without_blips, sub_arcs)
@@ -419,6 +419,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
     fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
+    coarse_in_request_units = _in_request_units(coarse, scale)
     failures: list[str] = []
     slower = None  # the best motion that lands but is slower than its transcription
     for attempt in range(2):
@@ -432,7 +433,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                                     failures):
             refined = _in_request_units(refined, scale)
             candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
-                                       turns, transcription, _in_request_units(coarse, scale))
+                                       turns, transcription, coarse_in_request_units)
             if not error <= SIMULATION_TOLERANCE:
                 failures.append(f"the refined motion ({refined.singular} on singular arcs) "
                                 f"fails the simulation check: final error {error:.3e} rad > "
@@ -462,7 +463,8 @@ def _in_request_units(result, scale: float):
     ``scale`` and its time stretched by ``scale`` (see :data:`WORKING_SPEED`):
     durations and T divide by it, rates multiply; the states are the same.
     The refinement's multipliers of the end conditions divide by it, those
-    of the entry conditions by its power 1 + k (:func:`_entry_powers`).
+    of the entry conditions by its power 1 + k (``Refined.entry_powers``, from the
+    shooting that builds the conditions).
     """
     if scale == 1.0:
         return result
@@ -476,26 +478,7 @@ def _in_request_units(result, scale: float):
         terminal_multipliers=result.terminal_multipliers / scale,
         entry_multipliers=(result.entry_multipliers if not result.entry_multipliers.size
                            else result.entry_multipliers
-                           / scale ** (1.0 + _entry_powers(result.kinds))))
-
-
-def _entry_powers(kinds) -> NDArray:
-    """Per entry condition of a refinement's structure, the power k of c in g = c^k g'.
-
-    In the order of :func:`~.refinement._shooting`: a single singular arc's
-    g = 0 (not after a rest) and a rest's ∇γ1 = 0 (two conditions) scale
-    with P0 and u, k = 1; a rest entered along a singular curve has
-    ∇γ1 · ψ̇ = 0, k = 2. (Their multipliers scale by c^-(k+1).)
-    """
-    powers: list[int] = []
-    for index, arc_kinds in enumerate(kinds):
-        before = kinds[index - 1] if index > 0 else None
-        if arc_kinds == ("0", "0"):
-            along = before is not None and before != ("0", "0") and len(free_joints(before)) == 1
-            powers += [2] if along else [1, 1]
-        elif len(free_joints(arc_kinds)) == 1 and before != ("0", "0"):
-            powers.append(1)
-    return np.array(powers, dtype=float)
+                           / scale ** (1.0 + np.asarray(result.entry_powers))))
 
 
 def _check_scale(x0, target, u_max: float) -> None:

@@ -86,6 +86,8 @@ class Refined:
     controls: tuple[NDArray | None, ...]  # per arc, "piecewise": (pieces, free joints) rates
     # Per arc, -∂L/∂τ at the answer (IPOPT's multipliers of the duration bounds; law only)
     duration_multipliers: NDArray | None = None
+    # Per entry condition, the power k of P0 and u it scales with (see _shooting)
+    entry_powers: tuple[int, ...] = ()
 
 
 def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
@@ -114,7 +116,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     """
     ca = casadi_module()
     kinds = tuple(kind for kind, _ in structure)
-    durations, equalities, rates, end_rates, drift_gradients = _shooting(
+    durations, equalities, rates, end_rates, drift_gradients, entry_powers = _shooting(
         body, x0, target, structure, u_max=u_max, momentum=momentum)
     n_equal = equalities.numel()
     if len(kinds) - len(held) < n_equal:
@@ -196,7 +198,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     return Refined(durations=found, kinds=kinds, status=status,
                     terminal_multipliers=multipliers[:3], entry_multipliers=multipliers[3:],
                     solve_time=time.perf_counter() - start, singular="law",
-                    controls=(None,) * len(kinds), duration_multipliers=bound_multipliers)
+                    controls=(None,) * len(kinds), duration_multipliers=bound_multipliers,
+                    entry_powers=entry_powers)
 
 
 def _check_rests(durations, drift_gradients, found: NDArray, kinds) -> None:
@@ -234,13 +237,17 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
     drift_gradients : MX
         ∇γ1 at the entry of each rest entered along a singular curve (whose
         entry condition is ∇γ1 · ψ̇ = 0 only), to be checked at the answer.
+    entry_powers : tuple of int
+        Per entry condition, the power k with which it scales when P0 and
+        u_max are multiplied by c (c^k): 1 for a singular arc's g and a
+        rest's ∇γ1, 2 for ∇γ1 · ψ̇.
     """
     ca = casadi_module()
     model = symbolic_model(body, float(momentum))
     kinds = tuple(kind for kind, _ in structure)
     durations = ca.MX.sym("durations", len(kinds))
     state = ca.MX(ca.DM(np.asarray(x0, float)))
-    entry, bounds_rate, bounds_end, drift_gradients = [], [], [], []
+    entry, bounds_rate, bounds_end, drift_gradients, entry_powers = [], [], [], [], []
     arriving = None  # the joint rates at the end of an arc with one singular joint
     for index, (arc_kinds, guess) in enumerate(structure):
         tau = durations[index]
@@ -260,6 +267,7 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             # rests against 7-11). Kept: γ1 stationary along the arriving path,
             # ∇γ1 · ψ̇ = 0, whose rate ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
             entry.append(gradient if came_with is None else ca.dot(gradient, came_with))
+            entry_powers += [1, 1] if came_with is None else [2]
             if came_with is not None:
                 drift_gradients.append(gradient)
             state = ca.vertcat(state[0], state[1], state[2] + tau * model.gammas(state[:2])[0])
@@ -281,6 +289,7 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
         after_rest = index > 0 and kinds[index - 1] == ("0", "0")
         if g_entry.numel() and not after_rest:
             entry.append(g_entry)
+            entry_powers += [1] * g_entry.numel()
         trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps))
         _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory))
         bounds_rate.append(ca.vec(rates))
@@ -292,7 +301,7 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             arriving[free[0]] = rates[0, -1]
     equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
     return (durations, equalities, ca.vertcat(*bounds_rate), ca.vertcat(*bounds_end),
-            ca.vertcat(*drift_gradients))
+            ca.vertcat(*drift_gradients), tuple(entry_powers))
 
 
 def blips(structure, interval: float) -> list[int]:
