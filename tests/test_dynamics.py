@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given
+from hypothesis import given, settings
 from scipy.optimize import minimize
 from hypothesis import strategies as st
 
@@ -17,6 +17,7 @@ from somersault.dynamics import (
     momentum_from_rates,
     momentum_map,
     point_rhs,
+    reaction_bound,
     rhs,
 )
 from somersault.kinematics import angular_momentum, segment_positions, segment_velocities
@@ -139,6 +140,29 @@ def test_inertia_bounds_bracket_every_posture(nam2003):
         lambda psi: (k.m0 * k.Ja + inertia_terms(nam2003, psi[0], psi[1])[0]) / k.m0,
         [p1[start], p2[start]], method="BFGS", options={"gtol": 1e-12})
     assert polished.fun == pytest.approx(smallest, rel=1e-10)
+
+
+@settings(max_examples=15, deadline=None)
+@given(bodies())
+def test_the_reaction_bound_is_the_largest_reaction_of_any_posture(body):
+    """max |γ2| + |γ3|: no posture of a grid 6 times as fine exceeds it, and one reaches it.
+
+    θ̇ + the drift's opposite then never exceeds u_max times it, for any input
+    within the bound (|γ2 u1 + γ3 u2| is largest at the corners u = (±u_m, ±u_m)).
+    """
+    bound = reaction_bound(body)
+    assert body.reaction_bound == bound
+    grid = np.linspace(-np.pi, np.pi, 721)
+    p1, p2 = np.meshgrid(grid, grid)
+    _, g2, g3 = momentum_map(body, p1, p2, 0.0)
+    fine = np.abs(g2) + np.abs(g3)
+    assert fine.max() <= bound * (1 + 1e-12)
+    assert fine.max() >= bound * (1 - 1e-4)  # the grid comes within its spacing of the top
+    u_max = 3.0
+    for u1, u2 in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        reaction = body_rate(body, np.stack([p1, p2, p1], axis=-1), (u1 * u_max, u2 * u_max),
+                             0.0)
+        assert np.abs(reaction).max() <= u_max * bound * (1 + 1e-12)
 
 
 def test_geometry_matches_the_sketch(nam2003):

@@ -206,6 +206,16 @@ class Body:
 
         return inertia_bounds(self)
 
+    @cached_property
+    def reaction_bound(self) -> float:
+        """The largest |γ2| + |γ3| of eq. (2) over all postures (dimensionless).
+
+        See :func:`somersault.dynamics.reaction_bound`; computed once per body.
+        """
+        from .dynamics import reaction_bound  # the model's functions build on this class
+
+        return reaction_bound(self)
+
     @property
     def total_mass(self) -> float:
         """m0 = M + m1 + m2 (kg)."""

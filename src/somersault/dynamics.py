@@ -27,7 +27,7 @@ from .body import Body
 
 __all__ = [
     "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map", "body_rate", "rhs",
-    "point_rhs", "momentum_from_rates", "inertia_bounds",
+    "point_rhs", "momentum_from_rates", "inertia_bounds", "reaction_bound",
 ]
 
 
@@ -195,3 +195,29 @@ def inertia_bounds(body: Body) -> tuple[float, float]:
                         options={"xatol": 1e-10, "fatol": 1e-14})
     a_min = min(float(a[index]), float(polished.fun))
     return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + k.a_max) / k.m0)
+
+
+def reaction_bound(body: Body) -> float:
+    """The largest |γ2| + |γ3| of eq. (2) over all postures (dimensionless).
+
+    With |ψ̇i| <= u_m the limbs' motion turns the body at most u_m times this
+    (rad/s), against a drift γ1 = P0 / I(ψ) of at least |P0| / I_max. Found on
+    a 121 × 121 grid over the torus, each of the five largest grid values
+    polished by a local maximiser (Nelder–Mead). Cached per body as
+    :attr:`Body.reaction_bound`.
+    """
+    grid = np.linspace(-np.pi, np.pi, 121)
+    psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
+
+    def reaction(psi1, psi2):
+        _, gamma2, gamma3 = momentum_map(body, psi1, psi2, 0.0)
+        return np.abs(gamma2) + np.abs(gamma3)
+
+    values = reaction(psi1, psi2)
+    best = float(values.max())
+    for index in np.argsort(values, axis=None)[-5:]:
+        start = np.array([psi1.flat[index], psi2.flat[index]])
+        polished = minimize(lambda psi: -float(reaction(psi[0], psi[1])), start,
+                            method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
+        best = max(best, -float(polished.fun))
+    return best
