@@ -115,10 +115,14 @@ BAD = {
     "unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "-3"),
     "time-optimal, u_max too large": lambda tmp: replace_option(PAPER, "--u-max", "1e4")
     + ["--method", "time-optimal"],
-    "time-optimal, u_max too small": lambda tmp: replace_option(PAPER, "--u-max", "1e-3")
+    "time-optimal, target too far": lambda tmp: replace_option(PAPER, "--target", "130", "0",
+                                                               "7.85")
     + ["--method", "time-optimal"],
     "time-optimal, unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0",
                                                                    "-3")
+    + ["--method", "time-optimal"],
+    "time-optimal, target behind the drift": lambda tmp: replace_option(
+        replace_option(PAPER, "--u-max", "2"), "--target", "-0.5", "0", "-3")
     + ["--method", "time-optimal"],
 }
 EXPECTED = {
@@ -131,8 +135,9 @@ EXPECTED = {
     "unknown preset": "presets", "zero momentum": "no drift",
     "unreachable target": "--modulo-2pi",
     "time-optimal, u_max too large": "u_max must be <= 1000 rad/s for the time-optimal method",
-    "time-optimal, u_max too small": "u_max is too small for the time-optimal method",
+    "time-optimal, target too far": "is too far from x0 for the time-optimal method",
     "time-optimal, unreachable target": "may be out of reach",
+    "time-optimal, target behind the drift": "the target angle lies 1.429 rad backwards",
 }
 
 
@@ -209,3 +214,15 @@ def test_a_reader_that_leaves_early_gets_no_error_line():
         os.close(write_end)
     assert done.returncode == 1
     assert done.stderr == ""
+
+
+def test_a_time_optimal_plan_whose_first_refinement_fails_writes_nothing_on_stderr(capfd):
+    # The falling cat at 4 rad/s: IPOPT meets a NaN in the singular-arc law's
+    # refinement (its status, Invalid_Number_Detected, is handled: the piecewise
+    # refinement lands). CasADi wrote a warning of its own to stderr, at C level.
+    status = main(["plan", "--body", "nam2003", "--momentum", "0", "--u-max", "4",
+                   "--x0", "0", "0", "0", "--target", "0", "0", "0.5", "--method",
+                   "time-optimal", "--json"])
+    captured = capfd.readouterr()
+    assert status == 0 and json.loads(captured.out)["singular_arcs"] == "piecewise"
+    assert captured.err == ""

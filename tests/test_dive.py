@@ -325,3 +325,7 @@ def test_dive_options_are_checked(nam2003, slow_dive):
         with pytest.raises(InvalidInputError) as info:
             least_momentum(slow_dive, **kwargs)
         assert info.value.field == field
+    # Its answer is confirmed by the time-optimal method, which plans up to 1000 rad/s:
+    # refused before the search, not after it.
+    with pytest.raises(InvalidInputError, match="u_max must be <= 1000 rad/s for least_momentum"):
+        least_momentum(Dive(nam2003, 70.0, 1001.0, SLOW))

@@ -14,6 +14,7 @@ import somersault
 from somersault import (InvalidInputError, NoDriftError, OptimizationError, UnreachableTargetError,
                         plan, simulate, verify)
 from somersault.cli import main
+from somersault.dynamics import body_rate
 from somersault.figures import plot_comparison
 from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import (LONGEST_MOTION, Transcription, TranscriptionError,
@@ -186,26 +187,30 @@ def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
                                    for status in statuses)
 
 
-def test_speed_bounds_outside_the_methods_range_are_refused_before_any_solve(nam2003):
-    # The paper's dive at 1e4 rad/s stalled fatrop for minutes; at 1e-6 rad/s
-    # the joints alone would need 5e5 s.
+def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003):
+    # The paper's dive at 1e4 rad/s stalled fatrop for minutes.
     with pytest.raises(InvalidInputError, match="u_max must be <= 1000 rad/s") as info:
         plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=1e4, momentum=70.0,
              method="time-optimal")
     assert info.value.field == "u_max" and info.value.value == 1e4
-    with pytest.raises(InvalidInputError, match="joints need at least 5e\\+05 s") as info:
-        plan(nam2003, (0.0, 0.0, 0.0), (0.5, 0.0, 6.0), u_max=1e-6, momentum=70.0,
-             method="time-optimal")
-    assert info.value.field == "u_max"
-    # At the bounds: 1 rad of joint travel at 1/32 rad/s takes 32 s, refused; at 1/30
-    # rad/s the 30 s allowed, and 1000 rad/s itself, pass the check.
-    with pytest.raises(InvalidInputError, match="at least 32 s"):
-        plan(nam2003, (0.0, 0.0, 0.0), (1.0, 0.0, 6.0), u_max=1.0 / 32.0, momentum=70.0,
-             method="time-optimal")
-    from somersault.planners.time_optimal import _check_scale
+    # 31 rad of joint travel: 31 s at 1 rad/s, the working problem's bound of any
+    # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check.
+    far = (31.0, 0.0, 6.0)
+    with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad "
+                       r"\(62 s at the requested bound\) in the equivalent problem at "
+                       "u_max = 1 rad/s") as info:
+        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=70.0, method="time-optimal")
+    assert info.value.field == "target" and info.value.value == far
+    assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
+    with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad, and"):
+        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=70.0, method="time-optimal")
+    from somersault.planners.time_optimal import _check_scale, working_scale
 
-    _check_scale((0.0, 0.0, 0.0), (1.0, 0.0, 6.0), 1.0 / LONGEST_MOTION)
-    _check_scale((0.0, 0.0, 0.0), (1.0, 0.0, 6.0), 1e3)
+    for u_max in (1.5, 1e3):  # 20.7 s; 31 rad at the working 8 rad/s, 3.9 s
+        _check_scale((0.0, 0.0, 0.0), far, u_max, working_scale(u_max))
+    # At the bound: 30 rad at 1 rad/s passes, however slow the request.
+    for u_max in (1.0, 1e-6):
+        _check_scale((0.0, 0.0, 0.0), (30.0, 0.0, 6.0), u_max, working_scale(u_max))
 
 
 def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(nam2003):
@@ -249,24 +254,90 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
 
 
 def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search(nam2003):
-    # The falling cat of about 2.4 s at 2 rad/s takes 40 times as long at 0.05 rad/s
-    # (no drift: T scales with 1/u_max); its joints end where they start.
-    with pytest.raises(OptimizationError, match="8-interval motion lasts 9[0-9.]* s") as info:
-        plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, 0.3), u_max=0.05, momentum=0.0,
-             method="time-optimal")
+    # The falling cat turning 3 rad while one joint travels 29 rad: the basin
+    # search's motion lasts 45 s at 1 rad/s, and 10 times as long at 0.1 rad/s,
+    # which is the same working problem.
+    target = (29.0, 0.0, 3.0)
+    with pytest.raises(OptimizationError, match="8-interval motion lasts 45.2 s, longer"):
+        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=1.0, momentum=0.0, method="time-optimal")
+    with pytest.raises(OptimizationError, match=r"8-interval motion lasts 45.2 s \(452 s at the "
+                       r"requested bound\) in the equivalent problem at u_max = 1 rad/s") as info:
+        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.1, momentum=0.0, method="time-optimal")
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 
 
+def test_slow_joints_are_planned_as_the_equivalent_problem_at_1_rad_s(nam2003):
+    """Below 1 rad/s the grids in seconds would have to span minutes.
+
+    The falling cat at 0.05 rad/s (a 135 s motion) is the cat at 1 rad/s:
+    T·u_max is the same as planned directly at 2 rad/s. A loop of the joints
+    that ends where it starts (refused at 0.05 rad/s when planned directly:
+    its 97 s were longer than the grids could take) plans too. Both land.
+    """
+    for x0, target in (((0.0, 0.0, 0.0), (0.0, 0.0, 0.5)),
+                       ((0.5, -0.5, 0.0), (0.5, -0.5, 0.3))):
+        slow, direct = (plan(nam2003, x0, target, u_max=u, momentum=0.0, method="time-optimal")
+                        for u in (0.05, 2.0))
+        assert slow.T * 0.05 == pytest.approx(direct.T * 2.0, rel=1e-8)
+        assert slow.T > 90.0
+        error = simulate(nam2003, slow.x0, slow, momentum=0.0).final_error
+        assert np.max(np.abs(error)) <= 1e-7
+        for arc in slow.arcs:
+            assert max(abs(arc.u[0]), abs(arc.u[1])) <= 0.05 * (1 + 1e-9)
+    # With momentum: the paper's dive at 0.5 rad/s is (1 rad/s, 140 kg·m²/s), 0.5 s
+    # longer; its rates are at the request's bound.
+    dive = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=0.5, momentum=70.0,
+                method="time-optimal")
+    same = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=1.0, momentum=140.0,
+                method="time-optimal")
+    assert dive.T == pytest.approx(2.0 * same.T, rel=1e-12)
+    assert {abs(arc.u[j]) for arc in dive.arcs for j in (0, 1) if arc.kind[j] != "0"} == {0.5}
+    assert np.max(np.abs(simulate(nam2003, dive.x0, dive, momentum=70.0).final_error)) <= 1e-7
+
+
 def test_a_target_no_run_reaches_says_it_may_be_out_of_reach(nam2003):
-    # The drift turns the body forwards at 70 kg·m²/s; 6 rad backwards is out of
-    # reach of every run. An 8-interval grid cannot prove that (it cannot show many
-    # joint cycles), so the error says so rather than claiming the target unreachable.
+    # The paper's dive to 3 rad below the start, at 4 rad/s: the limbs can turn the
+    # body back faster than the drift turns it forwards, so no bound settles it, and
+    # every run of the basin search is locally infeasible. An 8-interval grid cannot
+    # prove the target out of reach (it cannot show many joint cycles), so the
+    # error says so rather than claiming it unreachable.
     with pytest.raises(OptimizationError, match="may be out of reach") as info:
-        plan(nam2003, (0.5, -0.5, 0.0), (0.5, -0.5, -6.0), u_max=2.0, momentum=70.0,
+        plan(nam2003, EXAMPLE.x0, (0.0, 0.0, -3.0), u_max=4.0, momentum=70.0,
              method="time-optimal")
     assert "locally infeasible" in str(info.value) and "intervals=" in str(info.value)
     assert "modulo_2pi=True (--modulo-2pi on the command line)" in str(info.value)
     assert not isinstance(info.value, UnreachableTargetError)
+
+
+def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
+    """|P0| / I_max > u_max · max(|γ2| + |γ3|): θ turns the drift's way all the time.
+
+    At 2 rad/s and P0 = 70 the paper's body turns forwards at >= 0.91 rad/s
+    whatever its limbs do. A target 6 rad backwards is out of reach, with no
+    solve; shifted by a whole turn it is planned, and the motion keeps turning
+    forwards at that rate. With the target's posture 2 rad of joint travel away
+    at 1 rad/s the body turns >= 4.07 rad first, past a target 0.3 rad ahead.
+    """
+    x0, behind = (0.5, -0.5, 0.0), (0.5, -0.5, -6.0)
+    with pytest.raises(UnreachableTargetError, match="always turns forwards, at >= 0.9077 "
+                       "rad/s; the target angle lies 6 rad backwards") as info:
+        plan(nam2003, x0, behind, u_max=2.0, momentum=70.0, method="time-optimal")
+    assert "--modulo-2pi" in str(info.value)
+    shifted = plan(nam2003, x0, behind, u_max=2.0, momentum=70.0, method="time-optimal",
+                   modulo_2pi=True)
+    assert shifted.turns >= 1
+    t = np.linspace(0.0, shifted.T, 200)
+    x, u = shifted.x(t), shifted.u(t)
+    slowest = 70.0 / nam2003.inertia_range[1] - 2.0 * nam2003.reaction_bound
+    assert np.min(body_rate(nam2003, x, u, 70.0)) >= slowest
+    with pytest.raises(UnreachableTargetError, match="its joints need >= 2 s to reach the "
+                       "target's posture, in which the body turns >= 4.065 rad backwards, past "
+                       "the target angle 0.3 rad backwards"):
+        plan(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -0.3), u_max=1.0, momentum=-70.0,
+             method="time-optimal")
+    # The same drift against joints twice as fast settles nothing: the plan runs.
+    assert plan(nam2003, x0, (0.5, -0.5, 2.0), u_max=4.0, momentum=70.0,
+                method="time-optimal").T > 0
 
 
 def test_structure_of_a_synthetic_control():

@@ -360,15 +360,17 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     """The least |P0| (with the dive's sign) whose minimum time fits in the flight time.
 
     Each trial asks the time-optimal method's multi-start transcription (on
-    ``intervals`` intervals: its T can only be above the exact minimum, so a
-    momentum it accepts is enough). A momentum of 0 is tried first (limbs
-    alone can turn a body, slowly). Otherwise the search starts from the larger
-    of |P0| and the momentum that would turn the stretched body through the
-    dive's rotation in the flight time, doubling it (up to ``largest_factor``
-    times) until the dive is possible, and bisects down to ``tolerance``
-    (relative). The bisection assumes that more momentum never makes the dive
-    harder between the bracketing momenta; the answer is confirmed, and its
-    margin measured, with the full time-optimal method.
+    ``intervals`` intervals, of the working problem the method plans, see
+    :func:`~somersault.planners.time_optimal.working_scale`: its T can only
+    be above the exact minimum, so a momentum it accepts is enough). A
+    momentum of 0 is tried first (limbs alone can turn a body, slowly).
+    Otherwise the search starts from the larger of |P0| and the momentum that
+    would turn the stretched body through the dive's rotation in the flight
+    time, doubling it (up to ``largest_factor`` times) until the dive is
+    possible, and bisects down to ``tolerance`` (relative). The bisection
+    assumes that more momentum never makes the dive harder between the
+    bracketing momenta; the answer is confirmed, and its margin measured,
+    with the full time-optimal method.
 
     Parameters
     ----------
@@ -383,8 +385,17 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     ------
     DiveError
         Not possible even with ``largest_factor`` times the starting momentum.
+    InvalidInputError
+        An option out of its range, or the dive's ``u_max`` above the
+        time-optimal method's
+        :data:`~somersault.planners.time_optimal.FASTEST_JOINTS`.
     """
-    from .planners.time_optimal import transcribe  # noqa: PLC0415
+    from .planners.time_optimal import FASTEST_JOINTS, transcribe, working_scale  # noqa: PLC0415
+
+    if dive.u_max > FASTEST_JOINTS:
+        raise InvalidInputError("u_max", dive.u_max, f"must be <= {FASTEST_JOINTS:g} rad/s for "
+                                f"least_momentum (it confirms its answer with the time-optimal "
+                                f"method)")
 
     tolerance = positive_scalar("tolerance", tolerance)
     largest_factor = finite_scalar("largest_factor", largest_factor)
@@ -394,14 +405,16 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     sign = -1.0 if dive.momentum < 0 else 1.0
     T_f = dive.flight_time
     target, x0 = dive.target, dive.takeoff_posture
+    scale = working_scale(dive.u_max)  # the trials see the problem as plan() does
     iterations = 0
 
     def possible(magnitude: float) -> bool:
         nonlocal iterations
         iterations += 1
         try:
-            return transcribe(dive.body, x0, target, u_max=dive.u_max, momentum=sign * magnitude,
-                              intervals=intervals).T <= T_f
+            working = transcribe(dive.body, x0, target, u_max=dive.u_max / scale,
+                                 momentum=sign * magnitude / scale, intervals=intervals)
+            return working.T <= T_f * scale
         except SomersaultError:
             return False
 

@@ -59,9 +59,10 @@ The method, in three steps:
    The returned control is exactly piecewise constant, or follows the
    singular law.
 
-Above :data:`WORKING_SPEED` the three steps solve the equivalent problem with
-u_max and P0 divided by c = u_max / WORKING_SPEED (θ's drift is linear in P0), whose
-time is c times as long, and the refined answer is landed at the request's bound.
+Outside :data:`DIRECT_SPEEDS` (1 to 8 rad/s) the three steps solve the
+equivalent problem at the nearer end u_w of that band, with u_max and P0
+divided by c = u_max / u_w (θ's drift is linear in P0), whose time is c
+times as long, and the refined answer is landed at the request's bound.
 
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
 and by an independent :func:`~somersault.simulate`; a motion that does not
@@ -85,7 +86,8 @@ from numpy.typing import ArrayLike, NDArray
 from ..._validation import integer_option
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import InvalidInputError, OptimizationError, SomersaultError
+from ...errors import (InvalidInputError, OptimizationError, SomersaultError,
+                       UnreachableTargetError)
 from ...quadrature import body_rotation
 from .._motion import Motion
 from .._registry import register
@@ -110,6 +112,7 @@ __all__ = [
     "refine_without_blips",
     "refine_piecewise",
     "pontryagin_check",
+    "working_scale",
 ]
 
 
@@ -144,30 +147,35 @@ FINE_INTERVAL = 0.02
 COARSE_INTERVAL = 0.2
 """s: the longest interval of the multi-start transcription that picks the basin."""
 
-WORKING_SPEED = 8.0
-"""rad/s: the fastest speed bound the method plans with directly.
+DIRECT_SPEEDS = (1.0, 8.0)
+"""rad/s: the speed bounds the method plans with directly.
 
-Its grids, steps and tolerances are in seconds. Above this bound it solves
-the equivalent problem (u_max / c, P0 / c) at c = u_max / WORKING_SPEED,
-whose time is c times as long (θ's drift is linear in P0), and lands the
-answer at the request's bound: the paper's dive at 20 rad/s failed
-directly and plans this way (as 8 rad/s at P0 = 28)."""
+Its grids, steps and tolerances are in seconds, set for joints of a few
+rad/s. A bound outside this band is planned as the equivalent problem at the
+nearer end u_w: (u_max, P0) / c at c = u_max / u_w, whose time is c times as
+long (θ's drift is linear in P0), and the answer is landed at the request's
+bound. The paper's dive at 20 rad/s failed directly and plans this way (as
+8 rad/s at P0 = 28); the falling cat at 0.05 rad/s, a 135 s motion the
+grids in seconds could not plan, is the cat at 1 rad/s."""
 
 FASTEST_JOINTS = 1e3
 """rad/s: the largest u_max the method plans with.
 
 Planned directly, the paper's dive at 1e4 rad/s stalled fatrop's restoration
-phase for minutes. Through :data:`WORKING_SPEED` it plans, but the faster the
+phase for minutes. Through :data:`DIRECT_SPEEDS` it plans, but the faster the
 joints against the drift, the slower the working problem's drift P0 / c and
 the longer and more intricate its motion: the paper's dive takes 33 s to plan
-at 1e3 rad/s (working T 10.3 s) and 80 s at 1e4."""
+at 1e3 rad/s (working T 10.3 s); at 1e4 one run took 80 s, another had not
+finished after 13 minutes. (A cat, P0 = 0, is the same problem at any bound,
+but a bound on the ratio |P0| / u_max alone would not do: a cat turning far
+needs as many joint cycles as a weak drift.)"""
 
 LONGEST_MOTION = 30.0
 """s: the longest motion the method plans.
 
-Checked before any solve against the joints' travel at u_max, and against
-the basin search's 8-interval T (of the working problem, see
-:data:`WORKING_SPEED`) before the finer multi-starts (at 30 s, 150 intervals
+Measured in the working problem (see :data:`DIRECT_SPEEDS`): checked before
+any solve against the joints' travel at its bound, and against the basin
+search's 8-interval T before the finer multi-starts (at 30 s, 150 intervals
 each; a 24 s falling-cat motion takes about 7 s in all)."""
 
 BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
@@ -364,10 +372,14 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
 
     Raises
     ------
+    UnreachableTargetError
+        Without ``modulo_2pi``, a target angle the drift provably carries the
+        body past whatever the limbs do (:func:`_check_drift_reach`).
     InvalidInputError
-        An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`,
-        or so small that the joints alone need longer than
-        :data:`LONGEST_MOTION` to reach the target's posture.
+        An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`;
+        a target posture so far that the joints alone need longer than
+        :data:`LONGEST_MOTION` to reach it in the working problem (see
+        :data:`DIRECT_SPEEDS`).
     OptimizationError
         No convergence (with IPOPT's status; if every run of the basin search
         was locally infeasible, a message that says the target may be out of
@@ -381,11 +393,13 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     seed = integer_option("seed", seed, 0)
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
-    _check_scale(x0, target, u_max)
-    # Above WORKING_SPEED the equivalent problem is solved: (u_max, P0) / scale, its
-    # time stretched by scale (γ1 is linear in P0); the answer is landed in the
-    # request's units.
-    scale = max(1.0, u_max / WORKING_SPEED)
+    # Outside DIRECT_SPEEDS the equivalent problem is solved: (u_max, P0) / scale,
+    # its time stretched by scale (γ1 is linear in P0); the answer is landed in
+    # the request's units.
+    scale = working_scale(u_max)
+    _check_scale(x0, target, u_max, scale)
+    if not modulo_2pi:
+        _check_drift_reach(body, x0, target, u_max, momentum)
     u_work, p_work = u_max / scale, momentum / scale
     model = symbolic_model(body, float(momentum))
     best = None
@@ -407,7 +421,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     turns, coarse, shifted = best
     if coarse.T > LONGEST_MOTION:
         at_work = ("" if scale == 1.0 else f" ({coarse.T / scale:.3g} s at the requested "
-                   f"bound) in the equivalent problem at u_max = {WORKING_SPEED:g} rad/s that "
+                   f"bound) in the equivalent problem at u_max = {u_work:g} rad/s that "
                    f"the method solves")
         raise OptimizationError(
             f"the basin search's {coarse.intervals}-interval motion lasts {coarse.T:.3g} s"
@@ -456,11 +470,22 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                             + "; ".join(failures))
 
 
+def working_scale(u_max: float) -> float:
+    """c: the request's bound over the working problem's, the nearer end of :data:`DIRECT_SPEEDS`.
+
+    1 inside the band; the working problem is (u_max / c, P0 / c), its time
+    c times the request's. For callers of :func:`transcribe` that want its
+    grids to see the problem as :func:`plan_time_optimal` does.
+    """
+    slowest, fastest = DIRECT_SPEEDS
+    return u_max / min(fastest, max(slowest, u_max))
+
+
 def _in_request_units(result, scale: float):
     """A transcription or refinement of the working problem, in the request's units.
 
     The working problem is the request's with u_max and P0 divided by
-    ``scale`` and its time stretched by ``scale`` (see :data:`WORKING_SPEED`):
+    ``scale`` and its time stretched by ``scale`` (see :data:`DIRECT_SPEEDS`):
     durations and T divide by it, rates multiply; the states are the same.
     The refinement's multipliers of the end conditions divide by it, those
     of the entry conditions by its power 1 + k (``Refined.entry_powers``, from the
@@ -481,24 +506,73 @@ def _in_request_units(result, scale: float):
                            / scale ** (1.0 + np.asarray(result.entry_powers))))
 
 
-def _check_scale(x0, target, u_max: float) -> None:
-    """InvalidInputError for a speed bound outside the method's range (see :data:`FASTEST_JOINTS`).
+def _check_scale(x0, target, u_max: float, scale: float) -> None:
+    """InvalidInputError for a request outside the method's range.
 
-    Also where the joints alone need longer than :data:`LONGEST_MOTION` to
-    reach the target's posture at ``u_max``.
+    ``u_max`` above :data:`FASTEST_JOINTS`; or a target posture so far from
+    the start that the joints alone need longer than :data:`LONGEST_MOTION`
+    to reach it in the working problem (``u_max / scale``, see
+    :data:`DIRECT_SPEEDS`).
     """
     if u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", u_max,
                                 f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method "
-                                f"(faster joints make the motion it plans at its working speed, "
-                                f"{WORKING_SPEED:g} rad/s, long and slow to find: the paper's "
+                                f"(faster joints make the motion it plans at "
+                                f"{DIRECT_SPEEDS[1]:g} rad/s long and slow to find: the paper's "
                                 f"dive takes 33 s to plan at 1000 rad/s)")
-    travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1])) / u_max
-    if travel > LONGEST_MOTION:
-        raise InvalidInputError("u_max", u_max,
-                                f"is too small for the time-optimal method: the joints need at "
-                                f"least {travel:.3g} s to reach the target's posture, and it "
-                                f"plans motions of up to {LONGEST_MOTION:g} s")
+    travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1]))
+    needed = travel / (u_max / scale)
+    if needed > LONGEST_MOTION:
+        at_work = ("" if scale == 1.0 else f" ({travel / u_max:.3g} s at the requested bound) "
+                   f"in the equivalent problem at u_max = {u_max / scale:g} rad/s that the "
+                   f"method solves")
+        raise InvalidInputError("target", tuple(target),
+                                f"is too far from x0 for the time-optimal method: its joints "
+                                f"need at least {needed:.3g} s to travel {travel:.3g} rad"
+                                f"{at_work}, and it plans motions of up to "
+                                f"{LONGEST_MOTION:g} s")
+
+
+REACTION_MARGIN = 1.01
+"""The factor on :attr:`~somersault.Body.reaction_bound` in :func:`_check_drift_reach`.
+
+The bound is a maximum found on a grid and polished; the factor keeps a
+peak between grid points from making a reachable target look out of reach."""
+
+
+def _check_drift_reach(body: Body, x0, target, u_max: float, momentum: float) -> None:
+    """UnreachableTargetError where the drift outruns anything the limbs can do.
+
+    θ̇ = γ1 + γ2 u1 + γ3 u2 with γ1 = P0 / I(ψ): its sign is P0's whenever
+    |P0| / I_max > u_max · max(|γ2| + |γ3|), and then the body turns at
+    least that difference (rad/s) the drift's way, for as long as the
+    joints need to reach the target's posture (at least their travel over
+    u_max). A target angle behind that is out of reach of every motion, with
+    no solve. (With ``modulo_2pi`` a shift by whole turns can always put the
+    target ahead far enough: not checked.)
+    """
+    if momentum == 0.0:
+        return
+    drift = abs(momentum) / body.inertia_range[1]
+    reaction = u_max * body.reaction_bound * REACTION_MARGIN
+    slowest = drift - reaction
+    if slowest <= 0.0:
+        return
+    sign = 1.0 if momentum > 0 else -1.0
+    ahead = sign * (target[2] - x0[2])
+    joints = max(abs(target[0] - x0[0]), abs(target[1] - x0[1])) / u_max
+    if ahead < slowest * joints:
+        way, back = ("forwards", "backwards") if momentum > 0 else ("backwards", "forwards")
+        where = (f"the target angle lies {-ahead:.4g} rad {back}" if ahead < 0.0 else
+                 f"its joints need >= {joints:.4g} s to reach the target's posture, in which "
+                 f"the body turns >= {slowest * joints:.4g} rad {way}, past the target angle "
+                 f"{ahead:.4g} rad {way}")
+        raise UnreachableTargetError(
+            f"no motion within |u| <= u_max = {u_max:g} rad/s reaches the target: at P0 = "
+            f"{momentum:g} kg·m²/s the drift turns the body {way} at >= {drift:.4g} rad/s "
+            f"(|P0| / I_max) and the limbs turn it {back} at <= {reaction:.4g} rad/s, so it "
+            f"always turns {way}, at >= {slowest:.4g} rad/s; {where}; pass modulo_2pi=True "
+            f"(--modulo-2pi on the command line) to allow whole-turn shifts of the target angle")
 
 
 def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,

@@ -146,7 +146,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
         n_rate = constraints.numel() - n_equal
         solver = ca.nlpsol("refinement", "ipopt",
                            {"x": durations, "f": ca.sum1(durations), "g": constraints},
-                           {"print_time": False,
+                           {"print_time": False, "show_eval_warnings": False,
                             "ipopt": {"print_level": 0, "sb": "yes",
                                       "max_iter": MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
@@ -528,7 +528,7 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     solver = ca.nlpsol("structured", "ipopt",
                        {"x": ca.veccat(X, U, durations), "f": ca.sum1(durations),
                         "g": constraints},
-                       {"print_time": False,
+                       {"print_time": False, "show_eval_warnings": False,
                         "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
                                   "tol": 1e-12}})
     lower_u, upper_u = np.full((2, N), -u_max), np.full((2, N), u_max)

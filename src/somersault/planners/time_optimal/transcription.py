@@ -137,7 +137,8 @@ def _transcription_solver(intervals: int, substeps: int, tolerance: float,
     return ca.nlpsol("transcription", "ipopt",
                      {"x": ca.veccat(X, U, T), "f": T,
                       "g": _standard_constraints(ca, X, following, p), "p": p},
-                     {"print_time": False, "expand": coefficients is None,
+                     {"print_time": False, "show_eval_warnings": False,
+                      "expand": coefficients is None,
                       "ipopt": _ipopt_options(tolerance)})
 
 
@@ -180,7 +181,8 @@ def _fatrop_solver(intervals: int, substeps: int, tolerance: float, iterations: 
     following = ca.horzcat(*[stage(stages[:, k], p[6:]) for k in range(intervals)])
     g = _structured_constraints(ca, W, following, p, intervals)
     return ca.nlpsol("transcription", "fatrop", {"x": W, "f": W[3], "g": g, "p": p},
-                     {"print_time": False, "structure_detection": "auto",
+                     {"print_time": False, "show_eval_warnings": False,
+                      "structure_detection": "auto",
                       "equality": [True] * g.numel(),
                       "fatrop": {"print_level": 0, "max_iter": iterations, "tol": tolerance}})
 
@@ -257,7 +259,8 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     g = _standard_constraints(ca, X, stage.map(N)(*arguments, drift), p)
     return ca.nlpsol("transcription", "ipopt", {"x": W, "f": W[-1], "g": g, "p": p},
-                     {"print_time": False, "calc_lam_p": False, "jac_g": jac_g,
+                     {"print_time": False, "show_eval_warnings": False, "calc_lam_p": False,
+                      "jac_g": jac_g,
                       "hess_lag": hess_lag, "ipopt": _ipopt_options(tolerance)})
 
 
