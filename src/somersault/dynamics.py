@@ -202,22 +202,36 @@ def reaction_bound(body: Body) -> float:
 
     With |ψ̇i| <= u_m the limbs' motion turns the body at most u_m times this
     (rad/s), against a drift γ1 = P0 / I(ψ) of at least |P0| / I_max. Found on
-    a 121 × 121 grid over the torus, each of the five largest grid values
-    polished by a local maximiser (Nelder–Mead). Cached per body as
-    :attr:`Body.reaction_bound`.
+    a periodic 120 × 120 grid over the torus, each of its (at most eight
+    largest) local maxima polished by a local maximiser (Nelder–Mead). Cached
+    per body as :attr:`Body.reaction_bound`.
     """
-    grid = np.linspace(-np.pi, np.pi, 121)
+    k = body.coefficients
+    grid = np.linspace(-np.pi, np.pi, 120, endpoint=False)
     psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
+    _, gamma2, gamma3 = momentum_map(body, psi1, psi2, 0.0)
+    values = np.abs(gamma2) + np.abs(gamma3)
+    # Local maxima of the periodic grid: no larger value among the 8 neighbours.
+    peak = np.ones(values.shape, dtype=bool)
+    for shift1 in (-1, 0, 1):
+        for shift2 in (-1, 0, 1):
+            if shift1 or shift2:
+                peak &= values >= np.roll(values, (shift1, shift2), axis=(0, 1))
+    peaks = np.flatnonzero(peak)
+    peaks = peaks[np.argsort(values.flat[peaks])[-8:]]
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = k.matrix.tolist()
+    base, offset2, offset3 = k.m0 * k.Ja, k.m0 * body.J1, k.m0 * body.J2
 
-    def reaction(psi1, psi2):
-        _, gamma2, gamma3 = momentum_map(body, psi1, psi2, 0.0)
-        return np.abs(gamma2) + np.abs(gamma3)
+    def negative_reaction(psi: NDArray) -> float:  # on plain floats: ~100 calls a peak
+        cos1, cos2 = math.cos(float(psi[0])), math.cos(float(psi[1]))
+        cos12 = math.cos(float(psi[0]) - float(psi[1]))
+        denominator = base + a0 + a1 * cos1 + a2 * cos2 + a3 * cos12
+        return -(abs(offset2 + b0 + b1 * cos1 + b2 * cos2 + b3 * cos12)
+                 + abs(offset3 + c0 + c1 * cos1 + c2 * cos2 + c3 * cos12)) / denominator
 
-    values = reaction(psi1, psi2)
     best = float(values.max())
-    for index in np.argsort(values, axis=None)[-5:]:
-        start = np.array([psi1.flat[index], psi2.flat[index]])
-        polished = minimize(lambda psi: -float(reaction(psi[0], psi[1])), start,
+    for index in peaks:
+        polished = minimize(negative_reaction, [psi1.flat[index], psi2.flat[index]],
                             method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
         best = max(best, -float(polished.fun))
     return best
