@@ -216,13 +216,24 @@ def test_a_reader_that_leaves_early_gets_no_error_line():
     assert done.stderr == ""
 
 
-def test_a_time_optimal_plan_whose_first_refinement_fails_writes_nothing_on_stderr(capfd):
+@pytest.mark.parametrize("request_, message", [
     # The falling cat at 4 rad/s: IPOPT meets a NaN in the singular-arc law's
-    # refinement (its status, Invalid_Number_Detected, is handled: the piecewise
-    # refinement lands). CasADi wrote a warning of its own to stderr, at C level.
-    status = main(["plan", "--body", "nam2003", "--momentum", "0", "--u-max", "4",
-                   "--x0", "0", "0", "0", "--target", "0", "0", "0.5", "--method",
-                   "time-optimal", "--json"])
+    # refinement at an iterate (status Invalid_Number_Detected, handled: the
+    # piecewise refinement lands).
+    (["--momentum", "0", "--u-max", "4", "--x0", "0", "0", "0", "--target", "0", "0", "0.5"],
+     "NaN detected"),
+    # Two bang arcs out and back (a turn added to θ = −1): the joints' two end
+    # conditions are one, and CasADi counts more equalities than variables.
+    (["--momentum", "70", "--u-max", "1", "--x0", "0", "0", "0", "--target", "0", "0", "-1",
+      "--modulo-2pi"], "NLP is overconstrained"),
+])
+def test_casadis_messages_go_to_the_log_not_to_stderr(capfd, caplog, request_, message):
+    # CasADi writes its warnings to stderr itself; the method reports the solvers'
+    # statuses, and keeps the messages in the somersault.time_optimal logger.
+    with caplog.at_level("DEBUG", logger="somersault.time_optimal"):
+        status = main(["plan", "--body", "nam2003", *request_, "--method", "time-optimal",
+                       "--json"])
     captured = capfd.readouterr()
-    assert status == 0 and json.loads(captured.out)["singular_arcs"] == "piecewise"
+    assert status == 0 and json.loads(captured.out)["T"] > 0
     assert captured.err == ""
+    assert any(message in record.getMessage() for record in caplog.records)

@@ -196,9 +196,9 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     # 31 rad of joint travel: 31 s at 1 rad/s, the working problem's bound of any
     # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check.
     far = (31.0, 0.0, 6.0)
-    with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad "
-                       r"\(62 s at the requested bound\) in the equivalent problem at "
-                       "u_max = 1 rad/s") as info:
+    with pytest.raises(InvalidInputError, match=r"need at least 31 s to travel 31 rad \(62 s "
+                       r"at the requested bound, in the equivalent problem at u_max = 1 rad/s "
+                       r"that the method solves\)") as info:
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=70.0, method="time-optimal")
     assert info.value.field == "target" and info.value.value == far
     assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
@@ -206,11 +206,31 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=70.0, method="time-optimal")
     from somersault.planners.time_optimal import _check_scale, working_scale
 
+    def check(target, u_max, momentum=70.0, modulo_2pi=False):
+        _check_scale(nam2003, (0.0, 0.0, 0.0), target, u_max, momentum, working_scale(u_max),
+                     modulo_2pi)
+
     for u_max in (1.5, 1e3):  # 20.7 s; 31 rad at the working 8 rad/s, 3.9 s
-        _check_scale((0.0, 0.0, 0.0), far, u_max, working_scale(u_max))
+        check(far, u_max)
     # At the bound: 30 rad at 1 rad/s passes, however slow the request.
     for u_max in (1.0, 1e-6):
-        _check_scale((0.0, 0.0, 0.0), (30.0, 0.0, 6.0), u_max, working_scale(u_max))
+        check((30.0, 0.0, 6.0), u_max)
+    # A target angle 1e5 rad away: the body turns at most |P0| / I_min + u_max · max(|γ2| +
+    # |γ3|) = 11.87 rad/s (the bound with its 1 % margin), so any motion lasts 8424 s.
+    # Refused before any solve (it ran for minutes); with modulo_2pi the angle is free.
+    fastest = 70.0 / nam2003.inertia_range[0] + 4.0 * nam2003.reaction_bound * 1.01
+    with pytest.raises(InvalidInputError, match=r"its body needs at least 8.42e\+03 s to turn "
+                       r"1e\+05 rad, at most 11.87 rad/s") as info:
+        plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 1e5), u_max=4.0, momentum=70.0,
+             method="time-optimal")
+    assert info.value.field == "target"
+    check((0.0, 0.0, 29.9 * fastest), 4.0)
+    with pytest.raises(InvalidInputError, match="to turn"):
+        check((0.0, 0.0, 30.1 * fastest), 4.0)
+    check((0.0, 0.0, 30.1 * fastest), 4.0, modulo_2pi=True)
+    # Without momentum only the limbs turn the body: the cat to 40 rad at 1 rad/s.
+    with pytest.raises(InvalidInputError, match="to turn 40 rad"):
+        check((0.0, 0.0, 40.0), 1.0, momentum=0.0)
 
 
 def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(nam2003):
@@ -335,6 +355,13 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
                        "the target angle 0.3 rad backwards"):
         plan(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -0.3), u_max=1.0, momentum=-70.0,
              method="time-optimal")
+    # At the edge: 2 rad of travel at 1 rad/s carries the body >= 4.065 rad the drift's
+    # way; a target 4.06 rad that way is refused, one 4.07 rad away is left to the solvers.
+    from somersault.planners.time_optimal import _check_drift_reach
+
+    with pytest.raises(UnreachableTargetError):
+        _check_drift_reach(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -4.06), 1.0, -70.0)
+    _check_drift_reach(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -4.07), 1.0, -70.0)
     # The same drift against joints twice as fast settles nothing: the plan runs.
     assert plan(nam2003, x0, (0.5, -0.5, 2.0), u_max=4.0, momentum=70.0,
                 method="time-optimal").T > 0

@@ -397,7 +397,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     # its time stretched by scale (γ1 is linear in P0); the answer is landed in
     # the request's units.
     scale = working_scale(u_max)
-    _check_scale(x0, target, u_max, scale)
+    _check_scale(body, x0, target, u_max, momentum, scale, modulo_2pi)
     if not modulo_2pi:
         _check_drift_reach(body, x0, target, u_max, momentum)
     u_work, p_work = u_max / scale, momentum / scale
@@ -506,13 +506,16 @@ def _in_request_units(result, scale: float):
                            / scale ** (1.0 + np.asarray(result.entry_powers))))
 
 
-def _check_scale(x0, target, u_max: float, scale: float) -> None:
+def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: float,
+                 modulo_2pi: bool) -> None:
     """InvalidInputError for a request outside the method's range.
 
-    ``u_max`` above :data:`FASTEST_JOINTS`; or a target posture so far from
-    the start that the joints alone need longer than :data:`LONGEST_MOTION`
-    to reach it in the working problem (``u_max / scale``, see
-    :data:`DIRECT_SPEEDS`).
+    ``u_max`` above :data:`FASTEST_JOINTS`; or a target so far from the start
+    that any motion to it lasts longer than :data:`LONGEST_MOTION` in the
+    working problem (``u_max / scale``, see :data:`DIRECT_SPEEDS`): the
+    joints' travel over u_max, or (without ``modulo_2pi``) the target angle
+    over the fastest the body can turn, |P0| / I_min + u_max · max(|γ2| + |γ3|)
+    (:attr:`~somersault.Body.reaction_bound`, times :data:`REACTION_MARGIN`).
     """
     if u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", u_max,
@@ -521,16 +524,23 @@ def _check_scale(x0, target, u_max: float, scale: float) -> None:
                                 f"{DIRECT_SPEEDS[1]:g} rad/s long and slow to find: the paper's "
                                 f"dive takes 33 s to plan at 1000 rad/s)")
     travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1]))
-    needed = travel / (u_max / scale)
-    if needed > LONGEST_MOTION:
-        at_work = ("" if scale == 1.0 else f" ({travel / u_max:.3g} s at the requested bound) "
-                   f"in the equivalent problem at u_max = {u_max / scale:g} rad/s that the "
-                   f"method solves")
+    reasons = [(travel / u_max, f"its joints need at least {{work}} s to travel {travel:.3g} rad")]
+    if not modulo_2pi:
+        turn = abs(target[2] - x0[2])
+        fastest = (abs(momentum) / body.inertia_range[0]
+                   + u_max * body.reaction_bound * REACTION_MARGIN)
+        reasons.append((turn / fastest, f"its body needs at least {{work}} s to turn {turn:.3g} "
+                        f"rad, at most {fastest:.4g} rad/s (|P0| / I_min + u_max · "
+                        f"max(|γ2| + |γ3|), 1 % added)"))
+    needed, why = max(reasons, key=lambda reason: reason[0])
+    if needed * scale > LONGEST_MOTION:
+        at_work = ("" if scale == 1.0 else f" ({needed:.3g} s at the requested bound, in the "
+                   f"equivalent problem at u_max = {u_max / scale:g} rad/s that the method "
+                   f"solves)")
         raise InvalidInputError("target", tuple(target),
-                                f"is too far from x0 for the time-optimal method: its joints "
-                                f"need at least {needed:.3g} s to travel {travel:.3g} rad"
-                                f"{at_work}, and it plans motions of up to "
-                                f"{LONGEST_MOTION:g} s")
+                                f"is too far from x0 for the time-optimal method: "
+                                f"{why.format(work=f'{needed * scale:.3g}')}{at_work}, and it "
+                                f"plans motions of up to {LONGEST_MOTION:g} s")
 
 
 REACTION_MARGIN = 1.01
@@ -570,7 +580,8 @@ def _check_drift_reach(body: Body, x0, target, u_max: float, momentum: float) ->
         raise UnreachableTargetError(
             f"no motion within |u| <= u_max = {u_max:g} rad/s reaches the target: at P0 = "
             f"{momentum:g} kg·m²/s the drift turns the body {way} at >= {drift:.4g} rad/s "
-            f"(|P0| / I_max) and the limbs turn it {back} at <= {reaction:.4g} rad/s, so it "
+            f"(|P0| / I_max) and the limbs turn it {back} at <= {reaction:.4g} rad/s (u_max · "
+            f"max(|γ2| + |γ3|), 1 % added), so it "
             f"always turns {way}, at >= {slowest:.4g} rad/s; {where}; pass modulo_2pi=True "
             f"(--modulo-2pi on the command line) to allow whole-turn shifts of the target angle")
 

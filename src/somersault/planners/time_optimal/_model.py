@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+import logging
 import threading
 from dataclasses import dataclass
 from functools import lru_cache
@@ -14,11 +17,32 @@ from ...body import Body
 from ...errors import require
 
 __all__ = ["casadi_module", "SymbolicModel", "symbolic_model", "gamma_coefficients",
-           "gamma_expression", "arc_rate", "free_joints", "arc_functions", "NumericFunction"]
+           "gamma_expression", "arc_rate", "free_joints", "arc_functions", "NumericFunction",
+           "solve_quietly"]
+
+logger = logging.getLogger("somersault.time_optimal")
 
 
 def casadi_module():
     return require("casadi", "optimal", "the time-optimal method")
+
+
+def solve_quietly(solver, **arguments):
+    """``solver(**arguments)``, CasADi's messages sent to the logger (DEBUG), not to stderr.
+
+    CasADi writes its warnings through Python's ``sys.stderr``: an evaluation
+    that met a NaN at some iterate, or more equality constraints than
+    variables where some are redundant (a structure of two bang arcs out and
+    back: the joints' two end conditions are one). The solver's status,
+    which the method checks and reports, says what came of them; a user who
+    wants them can turn on the ``somersault.time_optimal`` logger.
+    """
+    messages = io.StringIO()
+    with contextlib.redirect_stderr(messages):
+        solution = solver(**arguments)
+    for line in messages.getvalue().splitlines():
+        logger.debug("CasADi: %s", line)
+    return solution
 
 
 class NumericFunction:

@@ -18,7 +18,7 @@ from ...controls import Arc, joint_kind
 from ...errors import OptimizationError
 from ...quadrature import composite_rule, panel_count
 from ._model import (NumericFunction, arc_functions, arc_rate, casadi_module, free_joints,
-                     symbolic_model)
+                     solve_quietly, symbolic_model)
 from .structure import structure_text
 from .transcription import Transcription
 
@@ -146,7 +146,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
         n_rate = constraints.numel() - n_equal
         solver = ca.nlpsol("refinement", "ipopt",
                            {"x": durations, "f": ca.sum1(durations), "g": constraints},
-                           {"print_time": False, "show_eval_warnings": False,
+                           {"print_time": False,
                             "ipopt": {"print_level": 0, "sb": "yes",
                                       "max_iter": MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
@@ -154,9 +154,10 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
                                       "hessian_approximation": "limited-memory",
                                       "limited_memory_max_history": HISTORY,
                                       "limited_memory_aug_solver": "extended"}})
-        solution = solver(x0=guess, lbx=0.0, ubx=upper,
-                          lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
-                          ubg=np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)]))
+        solution = solve_quietly(
+            solver, x0=guess, lbx=0.0, ubx=upper,
+            lbg=np.concatenate([np.zeros(n_equal), np.full(n_rate, -u_max)]),
+            ubg=np.concatenate([np.zeros(n_equal), np.full(n_rate, u_max)]))
         status = solver.stats()["return_status"]
         found = np.asarray(solution["x"]).ravel()
         multipliers = np.asarray(solution["lam_g"]).ravel()[:n_equal]
@@ -528,7 +529,7 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     solver = ca.nlpsol("structured", "ipopt",
                        {"x": ca.veccat(X, U, durations), "f": ca.sum1(durations),
                         "g": constraints},
-                       {"print_time": False, "show_eval_warnings": False,
+                       {"print_time": False,
                         "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000,
                                   "tol": 1e-12}})
     lower_u, upper_u = np.full((2, N), -u_max), np.full((2, N), u_max)
@@ -551,7 +552,7 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     lower = np.concatenate([np.full(n_x, -np.inf), lower_u.ravel(order="F"), np.zeros(K)])
     upper = np.concatenate([np.full(n_x, np.inf), upper_u.ravel(order="F"), np.full(K, np.inf)])
     start = time.perf_counter()
-    solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0)
+    solution = solve_quietly(solver, x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0)
     elapsed = time.perf_counter() - start
     status = solver.stats()["return_status"]
     if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from ...body import Body
 from ...errors import InvalidInputError, OptimizationError, UnreachableTargetError
-from ._model import casadi_module, gamma_coefficients, gamma_expression
+from ._model import casadi_module, gamma_coefficients, gamma_expression, solve_quietly
 
 __all__ = ["Transcription", "TranscriptionError", "transcribe"]
 
@@ -137,8 +137,7 @@ def _transcription_solver(intervals: int, substeps: int, tolerance: float,
     return ca.nlpsol("transcription", "ipopt",
                      {"x": ca.veccat(X, U, T), "f": T,
                       "g": _standard_constraints(ca, X, following, p), "p": p},
-                     {"print_time": False, "show_eval_warnings": False,
-                      "expand": coefficients is None,
+                     {"print_time": False, "expand": coefficients is None,
                       "ipopt": _ipopt_options(tolerance)})
 
 
@@ -181,8 +180,7 @@ def _fatrop_solver(intervals: int, substeps: int, tolerance: float, iterations: 
     following = ca.horzcat(*[stage(stages[:, k], p[6:]) for k in range(intervals)])
     g = _structured_constraints(ca, W, following, p, intervals)
     return ca.nlpsol("transcription", "fatrop", {"x": W, "f": W[3], "g": g, "p": p},
-                     {"print_time": False, "show_eval_warnings": False,
-                      "structure_detection": "auto",
+                     {"print_time": False, "structure_detection": "auto",
                       "equality": [True] * g.numel(),
                       "fatrop": {"print_level": 0, "max_iter": iterations, "tol": tolerance}})
 
@@ -259,8 +257,7 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     g = _standard_constraints(ca, X, stage.map(N)(*arguments, drift), p)
     return ca.nlpsol("transcription", "ipopt", {"x": W, "f": W[-1], "g": g, "p": p},
-                     {"print_time": False, "show_eval_warnings": False, "calc_lam_p": False,
-                      "jac_g": jac_g,
+                     {"print_time": False, "calc_lam_p": False, "jac_g": jac_g,
                       "hess_lag": hess_lag, "ipopt": _ipopt_options(tolerance)})
 
 
@@ -486,7 +483,8 @@ def _fatrop_status(stats) -> str:
 
 def _solve(solver, w0, lower, upper, parameters) -> NDArray:
     """The solver's primal answer from ``w0`` (bounds, g = 0, parameters)."""
-    solution = solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0, p=parameters)
+    solution = solve_quietly(solver, x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0,
+                             p=parameters)
     return np.asarray(solution["x"]).ravel()
 
 
