@@ -174,8 +174,9 @@ LONGEST_MOTION = 30.0
 """s: the longest motion the method plans.
 
 Measured in the working problem (see :data:`DIRECT_SPEEDS`): checked before
-any solve against the joints' travel at its bound, and against the basin
-search's 8-interval T before the finer multi-starts (at 30 s, 150 intervals
+any solve against the joints' travel at its bound and (without
+``modulo_2pi``) the target angle at the fastest the body can turn, and
+against the basin search's 8-interval T before the finer multi-starts (at 30 s, 150 intervals
 each; a 24 s falling-cat motion takes about 7 s in all)."""
 
 BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
@@ -377,9 +378,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         body past whatever the limbs do (:func:`_check_drift_reach`).
     InvalidInputError
         An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`;
-        a target posture so far that the joints alone need longer than
-        :data:`LONGEST_MOTION` to reach it in the working problem (see
-        :data:`DIRECT_SPEEDS`).
+        a target so far that any motion to it lasts longer than
+        :data:`LONGEST_MOTION` in the working problem (see
+        :data:`DIRECT_SPEEDS`): the joints' travel, or without
+        ``modulo_2pi`` the turn of the body at its fastest.
     OptimizationError
         No convergence (with IPOPT's status; if every run of the basin search
         was locally infeasible, a message that says the target may be out of
