@@ -194,16 +194,17 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
              method="time-optimal")
     assert info.value.field == "u_max" and info.value.value == 1e4
     # 31 rad of joint travel: 31 s at 1 rad/s, the working problem's bound of any
-    # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check.
+    # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check. (No
+    # momentum: at P0 = 70 the drift would carry the body past θ = 6 first.)
     far = (31.0, 0.0, 6.0)
     with pytest.raises(InvalidInputError, match=r"need at least 31 s to travel 31 rad \(62 s "
                        r"at the requested bound, in the equivalent problem at u_max = 1 rad/s "
                        r"that the method solves\)") as info:
-        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=70.0, method="time-optimal")
+        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=0.0, method="time-optimal")
     assert info.value.field == "target" and info.value.value == far
     assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
     with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad, and"):
-        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=70.0, method="time-optimal")
+        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=0.0, method="time-optimal")
     from somersault.planners.time_optimal import _check_scale, working_scale
 
     def check(target, u_max, momentum=70.0, modulo_2pi=False):
@@ -365,6 +366,41 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
     # The same drift against joints twice as fast settles nothing: the plan runs.
     assert plan(nam2003, x0, (0.5, -0.5, 2.0), u_max=4.0, momentum=70.0,
                 method="time-optimal").T > 0
+
+
+def test_solve_quietly_logs_stderr_even_on_failure_and_reissues_warnings(caplog):
+    """CasADi's stderr goes to the log; a solve's exceptions and Python warnings are kept."""
+    import sys
+    import warnings
+
+    from somersault.planners.time_optimal._model import solve_quietly
+
+    def noisy(**arguments):
+        print("a CasADi message", file=sys.stderr)
+        warnings.warn("a warning of the solve", RuntimeWarning)
+        return arguments["x0"]
+
+    def failing(**arguments):
+        print("a message before the failure", file=sys.stderr)
+        raise RuntimeError("the solver broke")
+
+    original = sys.stderr
+    with caplog.at_level("DEBUG", logger="somersault.time_optimal"):
+        with pytest.warns(RuntimeWarning, match="a warning of the solve"):
+            assert solve_quietly(noisy, x0=3.0) == 3.0
+        with pytest.raises(RuntimeError, match="the solver broke"):
+            solve_quietly(failing)
+    assert sys.stderr is original
+    logged = [record.getMessage() for record in caplog.records]
+    assert logged == ["CasADi: a CasADi message", "CasADi: a message before the failure"]
+
+
+def test_a_target_out_of_reach_at_any_duration_is_called_unreachable_not_too_far(nam2003):
+    # 1000 rad backwards against P0 200 at 1 rad/s: also farther than 30 s of turning,
+    # but no duration would do, and the error says that.
+    with pytest.raises(UnreachableTargetError, match="the target angle lies 1000 rad"):
+        plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, -1000.0), u_max=1.0, momentum=200.0,
+             method="time-optimal")
 
 
 def test_structure_of_a_synthetic_control():

@@ -399,9 +399,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     # its time stretched by scale (γ1 is linear in P0); the answer is landed in
     # the request's units.
     scale = working_scale(u_max)
-    _check_scale(body, x0, target, u_max, momentum, scale, modulo_2pi)
-    if not modulo_2pi:
+    if not modulo_2pi:  # before the range guards: a target out of reach at any duration
         _check_drift_reach(body, x0, target, u_max, momentum)
+    _check_scale(body, x0, target, u_max, momentum, scale, modulo_2pi)
     u_work, p_work = u_max / scale, momentum / scale
     model = symbolic_model(body, float(momentum))
     best = None

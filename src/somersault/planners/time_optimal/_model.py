@@ -6,6 +6,7 @@ import contextlib
 import io
 import logging
 import threading
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -27,6 +28,9 @@ def casadi_module():
     return require("casadi", "optimal", "the time-optimal method")
 
 
+_STDERR_LOCK = threading.Lock()
+
+
 def solve_quietly(solver, **arguments):
     """``solver(**arguments)``, CasADi's messages sent to the logger (DEBUG), not to stderr.
 
@@ -35,13 +39,25 @@ def solve_quietly(solver, **arguments):
     variables where some are redundant (a structure of two bang arcs out and
     back: the joints' two end conditions are one). The solver's status,
     which the method checks and reports, says what came of them; a user who
-    wants them can turn on the ``somersault.time_optimal`` logger.
+    wants them can turn on the ``somersault.time_optimal`` logger. The
+    messages are logged even if the solve raises; Python warnings raised
+    during it are issued again afterwards, not swallowed. ``sys.stderr`` is
+    process-wide, so the swap is made under a lock (anything another thread
+    writes to stderr meanwhile is logged too).
     """
     messages = io.StringIO()
-    with contextlib.redirect_stderr(messages):
-        solution = solver(**arguments)
-    for line in messages.getvalue().splitlines():
-        logger.debug("CasADi: %s", line)
+    with _STDERR_LOCK:
+        try:
+            with warnings.catch_warnings(record=True) as caught, \
+                    contextlib.redirect_stderr(messages):
+                warnings.simplefilter("always")
+                solution = solver(**arguments)
+        finally:
+            for line in messages.getvalue().splitlines():
+                logger.debug("CasADi: %s", line)
+    for warning in caught:
+        warnings.warn_explicit(warning.message, warning.category, warning.filename,
+                               warning.lineno, source=warning.source)
     return solution
 
 
