@@ -282,7 +282,8 @@ def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search
     with pytest.raises(OptimizationError, match="8-interval motion lasts 45.2 s, longer"):
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=1.0, momentum=0.0, method="time-optimal")
     with pytest.raises(OptimizationError, match=r"8-interval motion lasts 45.2 s \(452 s at the "
-                       r"requested bound\) in the equivalent problem at u_max = 1 rad/s") as info:
+                       r"requested bound, in the equivalent problem at u_max = 1 rad/s that the "
+                       r"method solves\), longer") as info:
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.1, momentum=0.0, method="time-optimal")
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 

@@ -16,7 +16,12 @@ __all__ = [
     "MissingDependencyError",
     "OptimizationError",
     "require",
+    "MODULO_2PI_HINT",
 ]
+
+MODULO_2PI_HINT = ("pass modulo_2pi=True (--modulo-2pi on the command line) to allow whole-turn "
+                   "shifts of the target angle")
+"""The end of every message about a target angle that a whole-turn shift may bring in reach."""
 
 
 class SomersaultError(Exception):

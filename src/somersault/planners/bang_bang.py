@@ -44,7 +44,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..body import Body
 from ..controls import Arc, arcs_summary, joint_kind
-from ..errors import InvalidInputError, NoDriftError, UnreachableTargetError
+from ..errors import MODULO_2PI_HINT, InvalidInputError, NoDriftError, UnreachableTargetError
 from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
 from ._motion import Motion
@@ -476,5 +476,5 @@ def _unreachable_message(reduced: ReducedSystem, t1: float, eta1: float, q3_t1: 
         f"{-q3_t1:.6g} rad away, which neither order of the last two arcs can land on; "
         f"the target shifted by {best.turns:+d} turn(s) (theta = "
         f"{target[2] + _TWO_PI * best.turns:.6g} rad) is reachable in T = {best.T:.6g} s: "
-        f"pass modulo_2pi=True (--modulo-2pi on the command line) to allow whole-turn shifts"
+        f"{MODULO_2PI_HINT}"
     )

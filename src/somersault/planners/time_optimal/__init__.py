@@ -86,7 +86,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..._validation import integer_option
 from ...body import Body
 from ...controls import Arc, arcs_summary, evaluate_arcs
-from ...errors import (InvalidInputError, OptimizationError, SomersaultError,
+from ...errors import (MODULO_2PI_HINT, InvalidInputError, OptimizationError, SomersaultError,
                        UnreachableTargetError)
 from ...quadrature import body_rotation
 from .._motion import Motion
@@ -422,12 +422,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         raise _basin_failure(failures, u_max, momentum, modulo_2pi, intervals)
     turns, coarse, shifted = best
     if coarse.T > LONGEST_MOTION:
-        at_work = ("" if scale == 1.0 else f" ({coarse.T / scale:.3g} s at the requested "
-                   f"bound) in the equivalent problem at u_max = {u_work:g} rad/s that "
-                   f"the method solves")
         raise OptimizationError(
             f"the basin search's {coarse.intervals}-interval motion lasts {coarse.T:.3g} s"
-            f"{at_work}, longer than the {LONGEST_MOTION:g} s the time-optimal method plans on "
+            f"{_at_request(coarse.T / scale, u_max, scale)}, longer than the "
+            f"{LONGEST_MOTION:g} s the time-optimal method plans on "
             f"its grids; a motion of many joint cycles may be shorter than so few intervals "
             f"show (a larger intervals= may find it)")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
@@ -525,24 +523,39 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
                                 f"(faster joints make the motion it plans at "
                                 f"{DIRECT_SPEEDS[1]:g} rad/s long and slow to find: the paper's "
                                 f"dive takes 33 s to plan at 1000 rad/s)")
-    travel = max(abs(target[0] - x0[0]), abs(target[1] - x0[1]))
+    travel = _joint_travel(x0, target)
     reasons = [(travel / u_max, f"its joints need at least {{work}} s to travel {travel:.3g} rad")]
     if not modulo_2pi:
         turn = abs(target[2] - x0[2])
-        fastest = (abs(momentum) / body.inertia_range[0]
-                   + u_max * body.reaction_bound * REACTION_MARGIN)
+        fastest = abs(momentum) / body.inertia_range[0] + _limbs_rate(body, u_max)
         reasons.append((turn / fastest, f"its body needs at least {{work}} s to turn {turn:.3g} "
                         f"rad, at most {fastest:.4g} rad/s (|P0| / I_min + u_max · "
                         f"max(|γ2| + |γ3|), 1 % added)"))
     needed, why = max(reasons, key=lambda reason: reason[0])
     if needed * scale > LONGEST_MOTION:
-        at_work = ("" if scale == 1.0 else f" ({needed:.3g} s at the requested bound, in the "
-                   f"equivalent problem at u_max = {u_max / scale:g} rad/s that the method "
-                   f"solves)")
         raise InvalidInputError("target", tuple(target),
                                 f"is too far from x0 for the time-optimal method: "
-                                f"{why.format(work=f'{needed * scale:.3g}')}{at_work}, and it "
-                                f"plans motions of up to {LONGEST_MOTION:g} s")
+                                f"{why.format(work=f'{needed * scale:.3g}')}"
+                                f"{_at_request(needed, u_max, scale)}, and it plans motions of "
+                                f"up to {LONGEST_MOTION:g} s")
+
+
+def _joint_travel(x0, target) -> float:
+    """rad: the larger joint's travel from ``x0``'s posture to ``target``'s."""
+    return max(abs(target[0] - x0[0]), abs(target[1] - x0[1]))
+
+
+def _limbs_rate(body: Body, u_max: float) -> float:
+    """rad/s: the most the limbs can turn the body, u_max · max(|γ2| + |γ3|), 1 % added."""
+    return u_max * body.reaction_bound * REACTION_MARGIN
+
+
+def _at_request(seconds: float, u_max: float, scale: float) -> str:
+    """The request's own seconds, for a message quoting the working problem's ('' at scale 1)."""
+    if scale == 1.0:
+        return ""
+    return (f" ({seconds:.3g} s at the requested bound, in the equivalent problem at u_max = "
+            f"{u_max / scale:g} rad/s that the method solves)")
 
 
 REACTION_MARGIN = 1.01
@@ -566,13 +579,13 @@ def _check_drift_reach(body: Body, x0, target, u_max: float, momentum: float) ->
     if momentum == 0.0:
         return
     drift = abs(momentum) / body.inertia_range[1]
-    reaction = u_max * body.reaction_bound * REACTION_MARGIN
+    reaction = _limbs_rate(body, u_max)
     slowest = drift - reaction
     if slowest <= 0.0:
         return
     sign = 1.0 if momentum > 0 else -1.0
     ahead = sign * (target[2] - x0[2])
-    joints = max(abs(target[0] - x0[0]), abs(target[1] - x0[1])) / u_max
+    joints = _joint_travel(x0, target) / u_max
     if ahead < slowest * joints:
         way, back = ("forwards", "backwards") if momentum > 0 else ("backwards", "forwards")
         where = (f"the target angle lies {-ahead:.4g} rad {back}" if ahead < 0.0 else
@@ -584,8 +597,7 @@ def _check_drift_reach(body: Body, x0, target, u_max: float, momentum: float) ->
             f"{momentum:g} kg·m²/s the drift turns the body {way} at >= {drift:.4g} rad/s "
             f"(|P0| / I_max) and the limbs turn it {back} at <= {reaction:.4g} rad/s (u_max · "
             f"max(|γ2| + |γ3|), 1 % added), so it "
-            f"always turns {way}, at >= {slowest:.4g} rad/s; {where}; pass modulo_2pi=True "
-            f"(--modulo-2pi on the command line) to allow whole-turn shifts of the target angle")
+            f"always turns {way}, at >= {slowest:.4g} rad/s; {where}; {MODULO_2PI_HINT}")
 
 
 def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
@@ -602,8 +614,7 @@ def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
     """
     if failures and all(error.infeasible for error in failures):
         runs = sum(len(error.runs) for error in failures)
-        hint = ("" if modulo_2pi else "; pass modulo_2pi=True (--modulo-2pi on the command "
-                "line) to allow whole-turn shifts of the target angle")
+        hint = "" if modulo_2pi else f"; {MODULO_2PI_HINT}"
         return OptimizationError(
             f"no motion within |u| <= u_max = {u_max:g} rad/s at P0 = {momentum:g} kg·m²/s was "
             f"found: IPOPT finds each of the basin search's {runs} runs on {intervals} "
