@@ -59,7 +59,9 @@ def test_written_angles_plan_what_their_values_do(capsys):
 
 def test_somersault_alone_lists_the_commands(capsys):
     assert main([]) == 2
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
+    assert captured.err == "somersault: error: a command is required\n"
     assert out.startswith("usage: somersault")
     for command in ("plan", "verify", "dive", "reproduce", "plot", "animate"):
         assert f"\n    {command}" in out
@@ -87,12 +89,33 @@ def test_version(capsys):
      "argument --x0: expected 3 values (PSI1 PSI2 THETA), got 2"),
     (["plan", *PAPER[:2], "--u-max", "٤"], "argument --u-max: not a number: '٤'"),
     (["verify", *PAPER, "--gravity"], "argument --gravity: expected one argument"),
+    (["--quiet", "plan", *PAPER], "--quiet goes after the command: somersault plan --quiet"),
+    (["plan", *PAPER[:4], "--x0", "0", "0", "0", "--target", "0", "0", "*pi"],
+     "argument --target: not an angle: '*pi'"),
+    (["reproduce", "--dpi", "9" * 5000], "argument --dpi: not an integer: '99999"),
+    (["plan", *PAPER, "--method", "x" * 300], "invalid choice: 'xxxxx"),
 ])
 def test_usage_errors_say_what_is_wrong_in_one_line(capsys, argv, message):
     assert main(argv) == 2
     captured = capsys.readouterr()
     assert captured.out == ""
     assert captured.err.count("\n") == 1 and message in captured.err
+    assert len(captured.err) < 300  # what the user typed is quoted by its start
+
+
+def test_arguments_must_be_text(capsys):
+    assert main(["plan", 1, 2]) == 2
+    assert "arguments must be text" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, shown", [(["plan", "--help"], b"kg\\xb7m\\xb2/s"),
+                                         (["plan", *PAPER], b"final error, simulated")])
+def test_an_ascii_terminal_gets_escapes_not_a_traceback(argv, shown):
+    environment = {**os.environ, "PYTHONIOENCODING": "ascii:strict"}
+    process = _run(*argv, env=environment)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 0 and stderr == b""
+    assert shown in stdout
 
 
 def test_every_option_has_help_and_shared_options_agree():

@@ -281,7 +281,7 @@ def test_dive_command_min_effort(capsys):
     (["--takeoff-velocity", "4", "--somersaults", "-2"], "somersaults must be >= 0"),
 ])
 def test_dive_command_bad_input(capsys, extra, expected):
-    assert main([*DIVE, *extra]) == 2
+    assert main([*DIVE[:-2], *extra]) == 2  # DIVE ends with --somersaults 1.5, the default
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and expected in err and "Traceback" not in err
 

@@ -43,17 +43,27 @@ def _eta2_by_brentq(p):
     phi = p.target[:2]
     u_first = s * p.u_max
     R = _h_by_quad(p.body, phi, p.momentum, u_first, p.eta1) - _q3_t1_by_quad(p)
+    both = np.array([[u_first, u_first], [-u_first, -u_first]])
 
-    def residual(eta):
-        return (_h_by_quad(p.body, phi, p.momentum, u_first, eta)
-                - _h_by_quad(p.body, phi, p.momentum, -u_first, eta) - R)
+    def gap(xi):  # d/dη of h_s − h_{−s}: both arcs' slopes dθ/dη from eq. (2) in one call
+        x = np.array([phi[0] + xi, phi[1] + xi, 0.0])
+        rates = body_rate(p.body, x, both, p.momentum)
+        return float(rates[0] / u_first - rates[1] / -u_first)
+
+    def integral(start, eta):
+        return quad(gap, start, eta, epsabs=1e-13, epsrel=1e-13, limit=1000)[0]
 
     bound = min(p.eta1, 0.0) if s < 0 else max(p.eta1, 0.0)
     near, far = bound, bound + s * 2.0 * math.pi
-    if residual(near) == 0.0:
+    at_near = integral(0.0, near) - R  # the residual at near; brentq integrates from there
+    if at_near == 0.0:
         return near
-    while np.sign(residual(far)) == np.sign(residual(near)):
-        near, far = far, far + s * 2.0 * math.pi
+
+    def residual(eta):
+        return at_near + integral(near, eta)
+
+    while np.sign(residual(far)) == np.sign(at_near):
+        near, at_near, far = far, residual(far), far + s * 2.0 * math.pi
     return brentq(residual, near, far, xtol=1e-14, rtol=1e-15)
 
 

@@ -197,9 +197,9 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check. (No
     # momentum: at P0 = 70 the drift would carry the body past θ = 6 first.)
     far = (31.0, 0.0, 6.0)
-    with pytest.raises(InvalidInputError, match=r"need at least 31 s to travel 31 rad \(62 s "
-                       r"at the requested bound, in the equivalent problem at u_max = 1 rad/s "
-                       r"that the method solves\)") as info:
+    with pytest.raises(InvalidInputError, match=r"need at least 62 s \(31 s in the equivalent "
+                       r"problem at u_max = 1 rad/s that the method solves\) to travel 31 "
+                       r"rad") as info:
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=0.0, method="time-optimal")
     assert info.value.field == "target" and info.value.value == far
     assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
@@ -281,9 +281,9 @@ def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search
     target = (29.0, 0.0, 3.0)
     with pytest.raises(OptimizationError, match="8-interval motion lasts 45.2 s, longer"):
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=1.0, momentum=0.0, method="time-optimal")
-    with pytest.raises(OptimizationError, match=r"8-interval motion lasts 45.2 s \(452 s at the "
-                       r"requested bound, in the equivalent problem at u_max = 1 rad/s that the "
-                       r"method solves\), longer") as info:
+    with pytest.raises(OptimizationError, match=r"8-interval motion lasts 452 s \(45.2 s in the "
+                       r"equivalent problem at u_max = 1 rad/s that the method solves\), "
+                       r"longer") as info:
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.1, momentum=0.0, method="time-optimal")
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 

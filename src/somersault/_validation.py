@@ -17,8 +17,9 @@ from .errors import InvalidInputError
 
 __all__ = ["ANGLE_LIMIT", "real_number", "finite_scalar", "positive_scalar", "finite_vector",
            "angle_vector", "integer_option", "check_range", "is_sequence", "rate_bound",
-           "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT", "output_folder", "END_POINT_ULPS",
-           "end_point_slack", "times_in_interval"]
+           "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT", "output_folder", "flag", "check_plan",
+           "PLAN_ATTRIBUTES",
+           "END_POINT_ULPS", "end_point_slack", "times_in_interval"]
 
 #: Largest accepted |angle| (rad), about 159 000 turns. Beyond it the spacing
 #: of doubles (1.9e-9 rad at 1e7) eats into the planners' 1e-9 accuracy, and
@@ -185,9 +186,12 @@ def times_in_interval(field: str, t: object, start: float, end: float,
     ndarray, the shape of ``t``
     """
     try:
-        times = np.asarray(t, dtype=float)
+        raw = np.asarray(t)
+        times = raw.astype(float) if raw.dtype.kind in "iuf" else None
     except (TypeError, ValueError):
-        raise InvalidInputError(field, t, "must be a time or an array of times (s)") from None
+        times = None
+    if times is None:  # text, flags, objects: not times
+        raise InvalidInputError(field, t, "must be a time or an array of times (s)")
     if times.size:
         slack = end_point_slack(start, end)
         if (not np.all(np.isfinite(times)) or times.min() < start - slack
@@ -197,12 +201,31 @@ def times_in_interval(field: str, t: object, start: float, end: float,
     return times
 
 
+def flag(field: str, value: object) -> bool:
+    """``value`` as a bool, or raise: only True and False (also NumPy's) are flags."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(field, value, "must be True or False")
+    return bool(value)
+
+
+#: What every plan has (see :class:`somersault.planners._motion.Motion`).
+PLAN_ATTRIBUTES = ("body", "x0", "target", "momentum", "u_max", "T", "arcs")
+
+
+def check_plan(field: str, value: object) -> None:
+    """Raise unless ``value`` has what every plan has (a result of :func:`somersault.plan`)."""
+    if not all(hasattr(value, name) for name in PLAN_ATTRIBUTES):
+        raise InvalidInputError(field, value, "must be a plan (a result of somersault.plan)")
+
+
 def output_folder(field: str, path: object) -> Path:
     """``path`` as a folder that exists (created with its parents if needed), or raise."""
-    folder = Path(path)  # type: ignore[arg-type]
+    if not isinstance(path, (str, Path)) or str(path) == "":
+        raise InvalidInputError(field, path, "must be the path of a folder")
+    folder = Path(path)
     try:
         folder.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
+    except (OSError, ValueError) as error:  # ValueError: a NUL in the path
         raise InvalidInputError(field, str(path), f"must be a folder that can be created "
                                 f"({error.strerror or error})") from None
     return folder

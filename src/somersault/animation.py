@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from ._namespace import public_dir
 from ._output import atomic_path
-from ._validation import check_range, finite_scalar, output_folder
+from ._validation import check_plan, check_range, finite_scalar, flag, output_folder
 from .figures import COLOURS, HEAD_STYLE, _head_handle, body_outline, head_circle
 from .kinematics import segment_positions
 from .simulation import simulate
@@ -427,6 +427,8 @@ def write_animation(plan, out_dir: str | Path, *, stem: str = "animation",
         The files written. Each appears complete or not at all; a failure
         leaves any earlier file of the same name untouched.
     """
+    check_plan("plan", plan)
+    mp4 = flag("mp4", mp4)
     out_dir = output_folder("out", out_dir)
     hold = check_range("hold", hold, finite_scalar("hold", hold), 0.0, HOLD_LIMIT, "s")
     if frames is None:

@@ -243,6 +243,8 @@ class Body:
     @classmethod
     def from_spec(cls, spec: str | Path) -> "Body":
         """A preset's name (see :data:`PRESETS`) or the path of a TOML body file."""
+        if not isinstance(spec, (str, Path)):
+            raise InvalidInputError("body", spec, "must be a preset's name or a path")
         if isinstance(spec, str) and spec in PRESETS:
             return PRESETS[spec]()
         path = Path(spec)
@@ -271,13 +273,16 @@ class Body:
         InvalidInputError
             A value is out of range (see :class:`Body`).
         """
+        if not isinstance(path, (str, Path)):
+            raise InvalidInputError("path", path, "must be the path of a TOML file")
         path = Path(path)
         try:
             status = path.stat()
         except FileNotFoundError:
             raise BodyFileError(path, "no such file") from None
-        except OSError as error:
-            raise BodyFileError(path, f"cannot be read ({error.strerror or error})") from None
+        except (OSError, ValueError) as error:  # ValueError: a NUL in the name
+            reason = getattr(error, "strerror", None) or error
+            raise BodyFileError(path, f"cannot be read ({reason})") from None
         if not stat.S_ISREG(status.st_mode):  # a folder, a device, a pipe that would never end
             raise BodyFileError(path, "is not a regular file")
         if status.st_size > LARGEST_BODY_FILE:
@@ -294,8 +299,9 @@ class Body:
             raise BodyFileError(path, f"has more than {LARGEST_BODY_FILE} bytes")
         try:
             data = tomllib.loads(text)
-        except (tomllib.TOMLDecodeError, ValueError) as error:  # ValueError: an integer of
-            # more digits than Python converts
+        except (tomllib.TOMLDecodeError, ValueError, RecursionError) as error:  # ValueError:
+            # an integer of more digits than Python converts; RecursionError: arrays nested
+            # thousands deep
             reason = str(error) if len(str(error)) <= 80 else str(error)[:79] + "…"
             raise BodyFileError(path, f"is not valid TOML ({reason})") from None
         expected = [f.name for f in fields(cls)]

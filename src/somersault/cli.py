@@ -16,6 +16,7 @@ numbers, never evaluated).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import json
 import logging
@@ -32,7 +33,7 @@ from typing import Callable, Sequence
 from . import __version__
 from ._namespace import public_dir
 from .body import PRESETS, Body
-from .errors import SomersaultError, require
+from .errors import SomersaultError, quoted, require
 from .planners import METHODS, plan
 
 __all__ = ["main", "build_parser", "parse_number", "parse_angle", "EXIT_USAGE", "EXIT_MISSED",
@@ -53,7 +54,7 @@ LANDING_RTOL = 1e-10
 _NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NUMBER_TEXT = re.compile(rf"[-+]?(?:{_NUMBER}|inf|infinity|nan)", re.ASCII | re.IGNORECASE)
 _ANGLE_TEXT = re.compile(
-    rf"(?P<sign>[-+]?)(?:(?P<factor>{_NUMBER})?\s*\*?\s*(?P<pi>pi|π)|(?P<number>{_NUMBER}"
+    rf"(?P<sign>[-+]?)(?:(?:(?P<factor>{_NUMBER})\s*\*?\s*)?(?P<pi>pi|π)|(?P<number>{_NUMBER}"
     r"|inf|infinity|nan))(?:\s*/\s*(?P<divisor>" + _NUMBER + r"))?\s*(?P<degrees>deg|°)?",
     re.ASCII | re.IGNORECASE)
 
@@ -65,7 +66,7 @@ def parse_number(text: str) -> float:
     read but a user does not write (``1_000``, surrounding spaces).
     """
     if not _NUMBER_TEXT.fullmatch(text):
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        raise argparse.ArgumentTypeError(f"not a number: {quoted(text)}")
     return float(text)
 
 
@@ -77,13 +78,13 @@ def parse_angle(text: str) -> float:
     match = _ANGLE_TEXT.fullmatch(text.strip())
     if not match or (match["pi"] and match["degrees"]):
         raise argparse.ArgumentTypeError(
-            f"not an angle: {text!r} (write e.g. -0.5, pi, -pi/2, 2.5pi, 3*pi/4 or -90deg)")
+            f"not an angle: {quoted(text)} (write e.g. -0.5, pi, -pi/2, 2.5pi, 3*pi/4 or -90deg)")
     value = (float(match["factor"] or 1.0) * math.pi if match["pi"]
              else float(match["number"]))
     if match["divisor"] is not None:
         divisor = float(match["divisor"])
         if divisor == 0.0:
-            raise argparse.ArgumentTypeError(f"not an angle: {text!r} divides by zero")
+            raise argparse.ArgumentTypeError(f"not an angle: {quoted(text)} divides by zero")
         value /= divisor
     if match["degrees"]:
         value = math.radians(value)
@@ -103,8 +104,8 @@ def _vector(parse: Callable[[str], float], names: Sequence[str]) -> Callable[[st
 
 
 def _integer(text: str) -> int:
-    if not re.fullmatch(r"[-+]?\d+", text, re.ASCII):
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
+    if not re.fullmatch(r"[-+]?\d{1,18}", text, re.ASCII):
+        raise argparse.ArgumentTypeError(f"not an integer: {quoted(text)}")
     return int(text)
 
 
@@ -132,6 +133,8 @@ class _Parser(argparse.ArgumentParser):
         return action
 
     def error(self, message: str) -> None:  # type: ignore[override]
+        # argparse quotes what it could not read in full: cut long quotations.
+        message = re.sub(r"'([^']{80})[^']+'", lambda m: f"'{m.group(1)[:79]}…'", message)
         self.exit(EXIT_USAGE, f"somersault: error: {message}\n")
 
 
@@ -333,16 +336,10 @@ def _print_table(rows: Sequence[tuple[str, str]]) -> None:
         print(f"{name:<{width}}  {value}")
 
 
-def _shown(path: Path | str) -> str:
-    """A path as text stdout can hold (undecodable bytes of a file name as escapes)."""
-    encoding = getattr(sys.stdout, "encoding", None) or "utf-8"
-    return str(path).encode(encoding, "backslashreplace").decode(encoding)
-
-
 def _print_files(files: Sequence[Path], out: str) -> None:
-    print(f"wrote {len(files)} files to {_shown(Path(out).resolve())}:")
+    print(f"wrote {len(files)} files to {Path(out).resolve()}:")
     for path in files:
-        print(f"  {_shown(path.name)}")
+        print(f"  {path.name}")
 
 
 def _warn(message: str) -> None:
@@ -590,7 +587,7 @@ def _cmd_dive(args: argparse.Namespace) -> int:
         ("feasible range [s]", f"[{low:.6f}, {'none' if high is None else f'{high:.6f}'}]"),
         ("final error, simulated [rad]", " ".join(f"{e:.3e}" for e in planned.final_error)),
     ]
-    rows += [("wrote", _shown(path)) for path in files]
+    rows += [("wrote", str(path)) for path in files]
     _print_table(rows)
     return 0
 
@@ -601,12 +598,16 @@ class _Usage(Exception):
 
 def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
     """Parse, then report unknown options (with a suggestion) before missing ones."""
-    args, unknown = parser.parse_known_args(_attached(argv, parser.commands))
+    tokens = _attached(argv, parser.commands)
+    args, unknown = parser.parse_known_args(tokens)
+    known = parser.commands[args.command].arity if args.command else {}
     if unknown:
-        known = sorted(parser.commands[args.command].arity if args.command else ())
         first = unknown[0].split("=")[0]
-        close = difflib.get_close_matches(first, known, n=1) if first.startswith("-") else []
-        hint = f" (did you mean {close[0]}?)" if close else ""
+        if first in known:  # an option of the command, given before it
+            hint = f" ({first} goes after the command: somersault {args.command} {first} …)"
+        else:
+            close = difflib.get_close_matches(first, sorted(known), n=1)
+            hint = f" (did you mean {close[0]}?)" if close and first.startswith("-") else ""
         parser.error(f"unrecognized arguments: {' '.join(unknown)}{hint}")
     if args.command is not None:
         missing = [f"--{name.replace('_', '-')}" for name in REQUIRED[args.command]
@@ -618,15 +619,45 @@ def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Nam
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    with _escaping_output():
+        if not all(isinstance(token, str) for token in argv):
+            print(f"somersault: error: arguments must be text, got {quoted(argv)}",
+                  file=sys.stderr)
+            return EXIT_USAGE
+        return _run(argv)
+
+
+@contextlib.contextmanager
+def _escaping_output():
+    """stdout and stderr with backslash escapes for what their encoding cannot hold.
+
+    Units (kg·m²), symbols (ψ, θ) and undecodable bytes of file names would
+    otherwise end an ASCII or strict terminal's output with a traceback.
+    """
+    streams = [stream for stream in (sys.stdout, sys.stderr)
+               if hasattr(stream, "reconfigure") and hasattr(stream, "errors")]
+    before = [stream.errors for stream in streams]
+    for stream in streams:
+        stream.reconfigure(errors="backslashreplace")
+    try:
+        yield
+    finally:
+        for stream, errors in zip(streams, before):
+            stream.reconfigure(errors=errors)
+
+
+def _run(argv: list[str]) -> int:
     parser = build_parser()
     try:
-        args = _parse(parser, sys.argv[1:] if argv is None else argv)
+        args = _parse(parser, argv)
     except SystemExit as exit_:  # usage errors (status 2), --help and --version (status 0)
         return int(exit_.code or 0)
     except KeyboardInterrupt:
         return _interrupted()
     if args.command is None:
         parser.print_help()
+        print("somersault: error: a command is required", file=sys.stderr)
         return EXIT_USAGE
     stop_watching = _watch_interrupts()
     progress = logging.StreamHandler(sys.stderr)

@@ -37,6 +37,7 @@ from ._validation import (ANGLE_LIMIT, angle_vector, check_range, finite_scalar,
                           integer_option, momentum_value, positive_scalar, rate_bound)
 from .body import Body
 from .errors import (
+    MISSING,
     InvalidInputError,
     OptimizationError,
     SomersaultError,
@@ -48,7 +49,7 @@ from .simulation import simulate
 
 __all__ = ["Flight", "Dive", "DivePlan", "DiveError", "plan_dive", "feasible_range",
            "least_momentum", "MomentumSolution", "verify_dive", "DIVE_METHODS",
-           "HORIZONTAL_VELOCITY", "GRAVITY", "FLIGHT_RANGES"]
+           "HORIZONTAL_VELOCITY", "GRAVITY", "FLIGHT_RANGES", "MOMENTUM_TOLERANCES"]
 
 logger = logging.getLogger(__name__)
 
@@ -99,12 +100,15 @@ class Flight:
     Each magnitude must also lie in its :data:`FLIGHT_RANGES` entry.
     """
 
-    takeoff_velocity: float
-    drop: float
+    takeoff_velocity: float = MISSING
+    drop: float = MISSING
     gravity: float = GRAVITY
     horizontal_velocity: float = HORIZONTAL_VELOCITY
 
     def __post_init__(self) -> None:
+        for name in ("takeoff_velocity", "drop"):
+            if getattr(self, name) is MISSING:
+                raise InvalidInputError(name, MISSING, "is required (m/s or m)")
         v0 = finite_scalar("takeoff_velocity", self.takeoff_velocity)
         if v0 < 0:
             raise InvalidInputError("takeoff_velocity", self.takeoff_velocity,
@@ -174,15 +178,18 @@ class Dive:
         Number of whole or half turns, finite and >= 0.
     """
 
-    body: Body
-    momentum: float
-    u_max: float
-    flight: Flight
+    body: Body = MISSING
+    momentum: float = MISSING
+    u_max: float = MISSING
+    flight: Flight = MISSING
     takeoff_posture: tuple[float, float, float] = (-0.5, 0.0, -0.5 * math.pi)
     entry_joints: tuple[float, float] = (0.0, 0.0)
     somersaults: float = 1.5
 
     def __post_init__(self) -> None:
+        for name in ("body", "momentum", "u_max", "flight"):
+            if getattr(self, name) is MISSING:
+                raise InvalidInputError(name, MISSING, "is required")
         if not isinstance(self.body, Body):
             raise InvalidInputError("body", self.body, "must be a somersault.Body")
         if not isinstance(self.flight, Flight):
@@ -272,6 +279,7 @@ def plan_dive(dive: Dive, *, method: str = "bang-bang", **options) -> DivePlan:
         problem infeasible); the message gives the method's feasible range and
         what would change T_f or the range.
     """
+    _check_dive(dive)
     if method not in DIVE_METHODS:
         raise InvalidInputError("method", method,
                                 f"must be one of {list(DIVE_METHODS)} for a dive (a method "
@@ -303,6 +311,7 @@ def feasible_range(dive: Dive, method: str = "bang-bang") -> tuple[float, float 
     (:func:`~somersault.planners.min_effort.holding_loop`) and the body can
     wait indefinitely.
     """
+    _check_dive(dive)
     x0, target = dive.takeoff_posture, dive.target
     if method == "bang-bang":
         return two_switch_range(dive.body, x0, target, u_max=dive.u_max, momentum=dive.momentum)
@@ -328,6 +337,11 @@ def _longest_flight(dive: Dive) -> float | None:
                         momentum=dive.momentum)
 
 
+def _check_dive(dive: object) -> None:
+    if not isinstance(dive, Dive):
+        raise InvalidInputError("dive", dive, "must be a somersault.dive.Dive")
+
+
 def _advice(dive: Dive, method: str, error: Exception) -> str:
     T_f = dive.flight_time
     try:
@@ -350,9 +364,15 @@ def _advice(dive: Dive, method: str, error: Exception) -> str:
                "momentum lets the body turn more slowly"
                + ("; the min-effort method can wait longer" if method == "bang-bang" else ""))
     else:
-        fix = f"the method failed inside its range: {error}"
+        return (f"flight time {T_f:.6g} s lies inside the {method} method's range "
+                f"[{low:.6g} s, {upper}] for this dive, but the method failed: {error}")
     return (f"flight time {T_f:.6g} s is outside the {method} method's range [{low:.6g} s, "
             f"{upper}] for this dive: {fix}")
+
+
+#: Accepted relative tolerances of :func:`least_momentum`'s bisection: below 1e-12 the
+#: bisection would outlast the doubles that tell two momenta apart.
+MOMENTUM_TOLERANCES = (1e-12, 0.5)
 
 
 @dataclass(frozen=True)
@@ -402,7 +422,7 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     Parameters
     ----------
     tolerance : float
-        Relative tolerance of the bisection, > 0.
+        Relative tolerance of the bisection, in :data:`MOMENTUM_TOLERANCES`.
     largest_factor : float
         Largest multiple of the starting momentum tried, >= 1.
     intervals : int
@@ -419,12 +439,14 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
     """
     from .planners.time_optimal import FASTEST_JOINTS, transcribe, working_scale  # noqa: PLC0415
 
+    _check_dive(dive)
     if dive.u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", dive.u_max, f"must be <= {FASTEST_JOINTS:g} rad/s for "
                                 f"least_momentum (it confirms its answer with the time-optimal "
                                 f"method)")
 
-    tolerance = positive_scalar("tolerance", tolerance)
+    tolerance = check_range("tolerance", tolerance, positive_scalar("tolerance", tolerance),
+                            *MOMENTUM_TOLERANCES)
     largest_factor = finite_scalar("largest_factor", largest_factor)
     if largest_factor < 1.0:
         raise InvalidInputError("largest_factor", largest_factor, "must be >= 1")
@@ -490,6 +512,8 @@ def verify_dive(dive_plan: DivePlan, **settings):
     """
     from .verification import verify  # noqa: PLC0415
 
+    if not isinstance(dive_plan, DivePlan):
+        raise InvalidInputError("dive_plan", dive_plan, "must be a somersault.dive.DivePlan")
     flight = dive_plan.dive.flight
     result = verify(dive_plan.dive.body, dive_plan.plan, gravity=flight.gravity,
                     takeoff_velocity=(flight.horizontal_velocity, flight.takeoff_velocity),

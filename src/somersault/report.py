@@ -18,7 +18,7 @@ import numpy as np
 
 from ._namespace import public_dir
 from ._output import atomic_path, write_text_atomically
-from ._validation import integer_option, output_folder
+from ._validation import check_plan, flag, integer_option, output_folder
 from .animation import write_animation
 from .figures import Plot, motion_figures
 from .paper import EXAMPLE, Comparison, PaperExample, compare_with_paper
@@ -126,9 +126,10 @@ def write_figures(plan, out_dir: str | Path, *, simulation: Simulation | None = 
     Raises
     ------
     InvalidInputError
-        ``dpi`` is not an integer in :data:`DPI_RANGE`, or ``out_dir`` cannot
-        be made.
+        ``plan`` is not a plan, ``dpi`` is not an integer in :data:`DPI_RANGE`,
+        or ``out_dir`` cannot be made.
     """
+    check_plan("plan", plan)
     dpi = _dpi(dpi)
     out_dir = output_folder("out", out_dir)
     return save_figures(motion_figures(plan, simulation), out_dir, formats=formats, dpi=dpi)
@@ -237,6 +238,7 @@ def reproduce(out_dir: str | Path = "out", *, example: PaperExample = EXAMPLE,
         ``dpi`` out of range, or ``out_dir`` cannot be made.
     """
     dpi = _dpi(dpi)
+    mp4 = flag("mp4", mp4)
     out_dir = output_folder("out", out_dir)
     report = out_dir / "report.md"
     if report.exists():

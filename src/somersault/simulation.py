@@ -16,14 +16,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._namespace import public_dir
-from ._validation import (angle_vector, finite_scalar, finite_vector, is_sequence,
+from ._validation import (angle_vector, finite_scalar, finite_vector, flag, is_sequence,
                           momentum_value, positive_scalar, end_point_slack, times_in_interval)
 from .body import Body
+from .controls import Arc
 from .dynamics import point_rhs
 from .quadrature import less_turns, shape_period
 from .errors import InvalidInputError, SomersaultError, quoted
 
-__all__ = ["simulate", "Simulation", "SimulationError", "PERIODS_INTEGRATED", "QUADRATURE_RTOL"]
+__all__ = ["simulate", "Simulation", "SimulationError", "PERIODS_INTEGRATED", "QUADRATURE_RTOL",
+           "LONGEST_SPAN"]
 
 
 class SimulationError(SomersaultError):
@@ -147,8 +149,9 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     """
     if not isinstance(body, Body):
         raise InvalidInputError("body", body, "must be a somersault.Body")
+    allow_other_body = flag("allow_other_body", allow_other_body)
     planned_for = getattr(control, "body", body)
-    if planned_for != body and not allow_other_body:
+    if isinstance(planned_for, Body) and planned_for != body and not allow_other_body:
         raise InvalidInputError("body", body, f"is not the body the plan was made for "
                                 f"({quoted(planned_for)}); pass allow_other_body=True to run "
                                 "it on another body on purpose")
@@ -211,6 +214,9 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     final_error = None if target_array is None else state - target_array
     return Simulation(t=t, x=x, u=u, target=target_array, final_error=final_error, nfev=nfev)
 
+
+#: s: the longest span simulated under a control function, as long as the longest plan.
+LONGEST_SPAN = 1e5
 
 #: An arc of constant rates longer than this many periods of the joints' motion
 #: (:func:`~somersault.quadrature.shape_period`) is integrated over one period,
@@ -296,9 +302,15 @@ def _constant_rates(f: Callable, t_start: float, t_end: float, state: NDArray, j
 
 
 def _input(law: Callable, t: float, x: NDArray) -> NDArray:
-    u = np.asarray(law(t, x), dtype=float)
+    given = law(t, x)
+    try:
+        u = np.asarray(given, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError("control", law, f"must return 2 joint rates (numbers), returned "
+                                f"{quoted(given)} at t = {t} s") from None
     if u.shape != (2,):
-        raise InvalidInputError("control", law, f"must return 2 joint rates, returned shape {u.shape}")
+        raise InvalidInputError("control", law,
+                                f"must return 2 joint rates, returned shape {u.shape}")
     if not (math.isfinite(u[0]) and math.isfinite(u[1])):
         raise InvalidInputError("control", law, f"must return finite joint rates, returned "
                                 f"{u.tolist()} at t = {t} s")
@@ -309,6 +321,10 @@ def _segments(control, t_span, breakpoints):
     """(t_start, t_end, law, constant rates or None) for each stretch with a smooth input."""
     arcs = getattr(control, "arcs", None)
     if arcs is not None:
+        if (not is_sequence(arcs) or len(arcs) == 0
+                or not all(isinstance(arc, Arc) for arc in arcs)):
+            raise InvalidInputError("control", control, "must have arcs: a non-empty sequence of "
+                                    "somersault.controls.Arc")
         start, end = arcs[0].t_start, arcs[-1].t_end
         if t_span is None:
             t_span = (start, end)
@@ -330,6 +346,9 @@ def _segments(control, t_span, breakpoints):
     if t_span is None:
         raise InvalidInputError("t_span", t_span, "is required when control is a function")
     t0, t1 = _check_span(t_span)
+    if t1 - t0 > LONGEST_SPAN:
+        raise InvalidInputError("t_span", t_span, f"must last at most {LONGEST_SPAN:g} s for a "
+                                "control function (as long as any plan)")
     if not is_sequence(breakpoints):
         raise InvalidInputError("breakpoints", breakpoints, "must be a sequence of times (s)")
     times = [finite_scalar(f"breakpoints[{i}]", b) for i, b in enumerate(breakpoints)]

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._namespace import public_dir
-from .._validation import ANGLE_LIMIT
+from .._validation import ANGLE_LIMIT, end_point_slack
 from ..body import Body
 from ..controls import Arc, arcs_summary, joint_kind
 from ..errors import (MODULO_2PI_HINT, TIME_OPTIMAL_HINT, InvalidInputError, NoDriftError,
@@ -454,17 +454,15 @@ def speed_for_final_time(body: Body, x0, target, *, u_max: float, momentum: floa
     def miss(speed: float) -> float:
         return two_switch_time(body, x0, target, speed=speed, momentum=momentum) - final_time
 
+    slack = end_point_slack(0.0, final_time)
     for extrema in (False, True):
         samples = _speed_samples(body, x0, target, u_max, momentum, extrema)
+        for speed, T in samples:  # an extremum of T, say, where it meets final_time
+            if abs(T - final_time) <= slack:
+                return float(speed)
         for (a, Ta), (b, Tb) in zip(samples, samples[1:]):
-            if not (math.isfinite(Ta) and math.isfinite(Tb)):
-                continue
-            if Ta == final_time:
-                return float(a)
-            if (Ta < final_time) != (Tb < final_time) and Tb != final_time:
+            if math.isfinite(Ta) and math.isfinite(Tb) and (Ta < final_time) != (Tb < final_time):
                 return float(brentq(miss, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps))
-        if samples[-1][1] == final_time:
-            return float(samples[-1][0])
     valid = [T for _, T in samples if math.isfinite(T)]
     reach = (f"[{min(valid):.6g}, {max(valid):.6g}] s" if valid else "no final time at all")
     raise UnreachableTargetError(

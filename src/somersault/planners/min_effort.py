@@ -48,7 +48,7 @@ from .._namespace import public_dir
 from .._validation import integer_option
 from ..body import Body
 from ..controls import Arc, arcs_summary, joint_kind
-from ..errors import InvalidInputError, OptimizationError, UnreachableTargetError
+from ..errors import MISSING, InvalidInputError, OptimizationError, UnreachableTargetError
 from ..quadrature import body_rotation, composite_rule
 from ._motion import Motion
 from ._registry import register
@@ -232,8 +232,9 @@ def plan_min_effort(body: Body, x0: tuple[float, float, float],
     from ..simulation import simulate  # noqa: PLC0415  (the independent check)
 
     if final_time is None:
-        raise InvalidInputError("final_time", final_time,
-                                "is required by the min-effort method (it fixes T)")
+        raise InvalidInputError("final_time", MISSING,
+                                "is required by the min-effort method (it fixes T; "
+                                "--final-time on the command line)")
     if modulo_2pi:
         raise InvalidInputError("modulo_2pi", modulo_2pi,
                                 "is not supported by the min-effort method: give the absolute "

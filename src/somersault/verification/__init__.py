@@ -148,7 +148,7 @@ def verify(body: Body, plan, *, engine: str = "mujoco", **settings) -> Verificat
                                 f"not for {body!r}")
     try:
         run = ENGINES[engine]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable name, a list say
         raise InvalidInputError("engine", engine, f"must be one of {sorted(ENGINES)}") from None
     return run(body, plan, **settings)
 

@@ -74,7 +74,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._namespace import public_dir
-from .._validation import check_range, finite_scalar, finite_vector, positive_scalar
+from .._validation import check_range, finite_scalar, finite_vector, flag, positive_scalar
 from ..body import Body
 from ..dynamics import body_rate, momentum_map
 from ..errors import InvalidInputError, require
@@ -352,7 +352,12 @@ class _WarningCatcher:
 def run(body: Body, plan, *, accurate: bool = False, **overrides) -> Verification:
     """Run ``plan`` in MuJoCo; see the module docstring. Called by :func:`somersault.verify`."""
     mujoco = require("mujoco", "mujoco", "the MuJoCo check")
-    settings = (MujocoSettings.accurate(**overrides) if accurate
+    known = [f.name for f in dataclasses.fields(MujocoSettings)]
+    for name in overrides:
+        if name not in known:
+            raise InvalidInputError(name, overrides[name], f"is not a setting of the MuJoCo "
+                                    f"engine; it takes accurate and {known}")
+    settings = (MujocoSettings.accurate(**overrides) if flag("accurate", accurate)
                 else MujocoSettings(**overrides))
     model_body = engine_body(body)
     momentum = plan.momentum

@@ -425,11 +425,11 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     turns, coarse, shifted = best
     if coarse.T > LONGEST_MOTION:
         raise OptimizationError(
-            f"the basin search's {coarse.intervals}-interval motion lasts {coarse.T:.3g} s"
-            f"{_at_request(coarse.T / scale, u_max, scale)}, longer than the "
-            f"{LONGEST_MOTION:g} s the time-optimal method plans on "
-            f"its grids; a motion of many joint cycles may be shorter than so few intervals "
-            f"show (a larger intervals= may find it)")
+            f"the basin search's {coarse.intervals}-interval motion lasts "
+            f"{_duration(coarse.T, u_max, scale)}, longer than the {LONGEST_MOTION:g} s the "
+            f"time-optimal method plans on its grids; a motion of many joint cycles may be "
+            f"shorter than so few intervals show (the intervals= option of somersault.plan may "
+            f"find it)")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
         coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
@@ -527,20 +527,20 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
                                 f"{DIRECT_SPEEDS[1]:g} rad/s long and slow to find: the paper's "
                                 f"dive takes 33 s to plan at 1000 rad/s)")
     travel = _joint_travel(x0, target)
-    reasons = [(travel / u_max, f"its joints need at least {{work}} s to travel {travel:.3g} rad")]
+    reasons = [(travel / u_max, f"its joints need at least {{duration}} to travel {travel:.3g} "
+                                f"rad")]
     if not modulo_2pi:
         turn = abs(target[2] - x0[2])
         fastest = abs(momentum) / body.inertia_range[0] + _limbs_rate(body, u_max)
-        reasons.append((turn / fastest, f"its body needs at least {{work}} s to turn {turn:.3g} "
+        reasons.append((turn / fastest, f"its body needs at least {{duration}} to turn {turn:.3g} "
                         f"rad, at most {fastest:.4g} rad/s (|P0| / I_min + u_max · "
                         f"max(|γ2| + |γ3|), 1 % added)"))
     needed, why = max(reasons, key=lambda reason: reason[0])
     if needed * scale > LONGEST_MOTION:
         raise InvalidInputError("target", tuple(target),
                                 f"is too far from x0 for the time-optimal method: "
-                                f"{why.format(work=f'{needed * scale:.3g}')}"
-                                f"{_at_request(needed, u_max, scale)}, and it plans motions of "
-                                f"up to {LONGEST_MOTION:g} s")
+                                f"{why.format(duration=_duration(needed * scale, u_max, scale))}"
+                                f", and it plans motions of up to {LONGEST_MOTION:g} s")
 
 
 def _joint_travel(x0, target) -> float:
@@ -553,11 +553,11 @@ def _limbs_rate(body: Body, u_max: float) -> float:
     return u_max * body.reaction_bound * REACTION_MARGIN
 
 
-def _at_request(seconds: float, u_max: float, scale: float) -> str:
-    """The request's own seconds, for a message quoting the working problem's ('' at scale 1)."""
+def _duration(work: float, u_max: float, scale: float) -> str:
+    """A working problem's duration in a message: the request's seconds, the working ones beside."""
     if scale == 1.0:
-        return ""
-    return (f" ({seconds:.3g} s at the requested bound, in the equivalent problem at u_max = "
+        return f"{work:.3g} s"
+    return (f"{work / scale:.3g} s ({work:.3g} s in the equivalent problem at u_max = "
             f"{u_max / scale:g} rad/s that the method solves)")
 
 
@@ -622,7 +622,8 @@ def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
             f"no motion within |u| <= u_max = {u_max:g} rad/s at P0 = {momentum:g} kg·m²/s was "
             f"found: IPOPT finds each of the basin search's {runs} runs on {intervals} "
             f"intervals locally infeasible. The target may be out of reach, or need more joint "
-            f"cycles than {intervals} intervals can show (a larger intervals= may find it)"
+            f"cycles than {intervals} intervals can show (the intervals= option of "
+            f"somersault.plan may find it)"
             f"{hint}")
     return OptimizationError("; ".join(str(error) for error in failures))
 
