@@ -207,17 +207,21 @@ def _run(*argv, **options):
                             stderr=subprocess.PIPE, **options)
 
 
-def test_ctrl_c_is_one_line_status_130_and_leaves_no_partial_file(tmp_path):
-    out = tmp_path / "out"
-    process = _run("reproduce", "--out", str(out), "--dpi", "50")
-    for line in process.stderr:  # wait until it is writing files
-        if b"writing" in line:
+def _interrupted_at(process, progress: bytes) -> None:
+    """Ctrl-C once ``progress`` appears on stderr: one line, status 130, no traceback."""
+    for line in process.stderr:
+        if progress in line:
             break
     process.send_signal(signal.SIGINT)
-    stdout, stderr = process.communicate(timeout=60)
+    _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130
     assert stderr.decode().splitlines()[-1] == "somersault: interrupted"
     assert b"Traceback" not in stderr
+
+
+def test_ctrl_c_is_one_line_status_130_and_leaves_no_partial_file(tmp_path):
+    out = tmp_path / "out"
+    _interrupted_at(_run("reproduce", "--out", str(out), "--dpi", "50"), b"writing")
     assert not (out / "report.md").exists()
     for path in out.iterdir():  # what was written is whole: no temporary file is left
         assert "partial" not in path.name and path.stat().st_size > 0
@@ -236,12 +240,4 @@ def test_a_file_name_stdout_cannot_encode_is_printed_escaped(tmp_path):
 def test_ctrl_c_stops_an_optimiser_too():
     """IPOPT would catch the signal itself and a callback's KeyboardInterrupt would become a
     failed run: the interrupt is passed on when the solve returns (or ends the process)."""
-    process = _run("plan", *PAPER, "--method", "time-optimal")
-    for line in process.stderr:
-        if b"basin search" in line:
-            break
-    process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130
-    assert stderr.decode().splitlines()[-1] == "somersault: interrupted"
-    assert b"Traceback" not in stderr
+    _interrupted_at(_run("plan", *PAPER, "--method", "time-optimal"), b"basin search")
