@@ -208,7 +208,7 @@ def flag(field: str, value: object) -> bool:
     return bool(value)
 
 
-#: What every plan has (see :class:`somersault.planners._motion.Motion`).
+#: What every plan has (see :class:`somersault.Plan`).
 PLAN_ATTRIBUTES = ("body", "x0", "target", "momentum", "u_max", "T", "arcs")
 
 

@@ -347,24 +347,22 @@ def _warn(message: str) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from .simulation import simulate  # noqa: PLC0415  (imported when used)
-
     the_plan = _make_plan(args)
-    simulation = simulate(the_plan.body, the_plan.x0, the_plan, momentum=the_plan.momentum)
+    simulation = the_plan.simulate()
     summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
     _warn_uncertified(the_plan)
     if args.json:
         print(json.dumps(summary))
         return _landing_status(simulation)
-    if the_plan.method == "bang-bang":
-        rows = _two_switch_rows(the_plan, args)
-    elif the_plan.method == "time-optimal":
-        rows = _time_optimal_rows(the_plan)
-    else:
-        rows = [("method", the_plan.method), ("T [s]", f"{the_plan.T:.6f}"),
-                ("effort [rad^2/s]", f"{the_plan.effort:.6f}"),
-                ("peak joint speed [rad/s]", f"{the_plan.peak_joint_speed:.6f}"),
-                ("intervals", str(len(the_plan.arcs))), ("IPOPT status", the_plan.status)]
+    rows = the_plan.rows()
+    if args.final_time is not None and the_plan.u_max < args.u_max:  # the two-switch plan
+        lowered = ("joint speed [rad/s]", f"{the_plan.u_max:.6f}   (lowered from u_max = "
+                                          f"{args.u_max:g} to meet the final time)")
+        labels = [name for name, _ in rows]
+        if lowered[0] in labels:
+            rows[labels.index(lowered[0])] = lowered
+        else:
+            rows.insert(2, lowered)
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
     _print_table(rows)
@@ -388,53 +386,6 @@ def _landing_status(simulation) -> int:
           f"exceeds {tolerance:.3g} rad: the plan does not land on the target",
           file=sys.stderr)
     return EXIT_MISSED
-
-
-def _two_switch_rows(the_plan, args: argparse.Namespace) -> list[tuple[str, str]]:
-    order = {"-+": "(-u_m, -u_m) then (+u_m, +u_m)", "+-": "(+u_m, +u_m) then (-u_m, -u_m)"}
-    speed = f"{the_plan.u_max:.6f}"
-    if args.final_time is not None:
-        speed += f"   (lowered from u_max = {args.u_max:g} to meet the final time)"
-    rows = [
-        ("method", the_plan.method),
-        ("sequence", f"{the_plan.sequence}   {order[the_plan.sequence]}"),
-        ("region of x0 (Fig. 2)", str(the_plan.region)),
-        ("joint speed [rad/s]", speed),
-        ("t1 [s]", f"{the_plan.t1:.6f}"),
-        ("t2 [s]", f"{the_plan.t2:.6f}"),
-        ("T [s]", f"{the_plan.T:.6f}"),
-        ("eta(t1) [rad]", f"{the_plan.eta1:.6f}"),
-        ("eta(t2) [rad]", f"{the_plan.eta2:.6f}"),
-        ("q3(t1) [rad]", f"{the_plan.q3_t1:.6f}"),
-        ("target [rad]", " ".join(f"{v:.6f}" for v in the_plan.target)
-         + (f"   ({the_plan.turns:+d} turns)" if the_plan.turns else "")),
-    ]
-    for alternative in the_plan.alternatives:
-        rows.append((f"alternative {alternative.sequence}", f"T = {alternative.T:.6f} s"))
-    return rows
-
-
-def _time_optimal_rows(the_plan) -> list[tuple[str, str]]:
-    check = the_plan.pontryagin
-    rows = [
-        ("method", the_plan.method),
-        ("T [s]", f"{the_plan.T:.6f}"),
-        ("transcription T [s]", f"{the_plan.transcription.T:.6f} "
-                                f"(N = {the_plan.transcription.intervals})"),
-        ("target [rad]", " ".join(f"{v:.6f}" for v in the_plan.target)
-         + (f"   ({the_plan.turns:+d} turns)" if the_plan.turns else "")),
-        ("singular arcs", the_plan.singular_arcs),
-        ("Pontryagin", f"{'holds' if check.holds else 'does not hold'} to {check.tolerance:g} "
-                       f"(|H| {check.hamiltonian:.1e}, sign {check.sign_violation:.1e}, "
-                       f"switches {check.switch_residual:.1e}, "
-                       f"singular {check.singular_residual:.1e})"),
-        ("solve time [s]", f"{the_plan.solve_time:.3f}"),
-    ]
-    for index, arc in enumerate(the_plan.arcs):
-        rows.append((f"arc {index + 1} [s]", f"{arc.t_start:.6f} .. {arc.t_end:.6f}   "
-                                           f"u = ({arc.u[0]:+.3f}, {arc.u[1]:+.3f})   "
-                                           f"{arc.kind[0]}, {arc.kind[1]}"))
-    return rows
 
 
 def _presentation(purpose: str):

@@ -16,13 +16,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._namespace import public_dir
-from ._validation import (angle_vector, finite_scalar, finite_vector, flag, is_sequence,
-                          momentum_value, positive_scalar, end_point_slack, times_in_interval)
+from ._validation import (PLAN_ATTRIBUTES, angle_vector, finite_scalar, finite_vector, flag,
+                          is_sequence, momentum_value, positive_scalar, end_point_slack,
+                          times_in_interval)
 from .body import Body
 from .controls import Arc
 from .dynamics import point_rhs
 from .quadrature import less_turns, shape_period
-from .errors import InvalidInputError, SomersaultError, quoted
+from .errors import MISSING, InvalidInputError, SomersaultError, quoted
 
 __all__ = ["simulate", "Simulation", "SimulationError", "PERIODS_INTEGRATED", "QUADRATURE_RTOL",
            "LONGEST_SPAN"]
@@ -82,28 +83,36 @@ class Simulation:
         return float(np.max(np.abs(self.final_error)))
 
 
-def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None = None, *,
-             momentum: float, target: ArrayLike | None = None,
+def simulate(body, x0: ArrayLike | None = None, control=None,
+             t_span: Sequence[float] | None = None, *,
+             momentum: float | None = None, target: ArrayLike | None = None,
              breakpoints: Sequence[float] = (), t_eval: ArrayLike | None = None,
              rtol: float = 1e-13, atol: float = 1e-14,
              allow_other_body: bool = False) -> Simulation:
     """Integrate eq. (3) under a plan or a feedback law.
 
+    ``simulate(plan)`` runs a plan from its own start on its own body with
+    its own momentum; ``simulate(body, x0, control, t_span, momentum=P0)``
+    runs any control, a feedback law ``u(t, x)`` say, or a plan from another
+    start.
+
     Parameters
     ----------
-    body : Body
+    body : Body or Plan
         The model to simulate: a plan's own body, unless ``allow_other_body``.
+        A plan alone stands for ``(plan.body, plan.x0, plan, momentum=plan.momentum)``.
     x0 : array_like, shape (3,)
-        Initial state (ψ1, ψ2, θ), rad.
+        Initial state (ψ1, ψ2, θ), rad (not with a plan alone).
     control : plan or callable
         Either an object with ``arcs`` (a sequence of
         :class:`~somersault.controls.Arc`, as every plan has), integrated
-        arc by arc, or a function ``u(t, x) -> (u1, u2)`` in rad/s.
+        arc by arc, or a function ``u(t, x) -> (u1, u2)`` in rad/s (not with
+        a plan alone).
     t_span : (float, float), optional
         Start and end time (s). For a plan it defaults to the plan's interval
         and must lie inside it; for a callable it is required.
     momentum : float
-        P0 (kg·m²/s).
+        P0 (kg·m²/s); required unless ``body`` is a plan, whose momentum it is then.
     target : array_like, shape (3,), optional
         State to compare the final state with; defaults to a plan's ``target``.
     breakpoints : sequence of float, optional
@@ -147,8 +156,14 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     SimulationError
         The solver failed.
     """
+    if not isinstance(body, Body) and all(hasattr(body, name) for name in PLAN_ATTRIBUTES):
+        body, x0, control, momentum = _plan_alone(body, x0, control, momentum)
     if not isinstance(body, Body):
-        raise InvalidInputError("body", body, "must be a somersault.Body")
+        raise InvalidInputError("body", body, "must be a somersault.Body or a plan")
+    for name, value in (("x0", x0), ("control", control), ("momentum", momentum)):
+        if value is None:
+            raise InvalidInputError(name, MISSING, "is required unless a plan is simulated "
+                                    "alone: simulate(plan)")
     allow_other_body = flag("allow_other_body", allow_other_body)
     planned_for = getattr(control, "body", body)
     if isinstance(planned_for, Body) and planned_for != body and not allow_other_body:
@@ -213,6 +228,16 @@ def simulate(body: Body, x0: ArrayLike, control, t_span: Sequence[float] | None 
     u = np.concatenate(inputs)
     final_error = None if target_array is None else state - target_array
     return Simulation(t=t, x=x, u=u, target=target_array, final_error=final_error, nfev=nfev)
+
+
+def _plan_alone(plan, x0, control, momentum):
+    """``simulate(plan)``'s arguments in full: the plan's body, start, arcs and momentum."""
+    for name, value in (("x0", x0), ("control", control), ("momentum", momentum)):
+        if value is not None:
+            raise InvalidInputError(name, value, "must not be given with a plan alone: "
+                                    "simulate(plan) starts at plan.x0 with plan.momentum; "
+                                    "simulate(body, x0, plan, momentum=P0) runs it otherwise")
+    return plan.body, plan.x0, plan, plan.momentum
 
 
 #: s: the longest span simulated under a control function, as long as the longest plan.

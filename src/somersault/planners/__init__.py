@@ -15,9 +15,10 @@ from .._validation import angle_vector, momentum_value, positive_scalar, rate_bo
 from ..errors import InvalidInputError
 from ._registry import METHODS, check_options, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang"; the others register when used)
-from .bang_bang import LONGEST_PLAN, Plan
+from ._motion import Plan
+from .bang_bang import LONGEST_PLAN, TwoSwitchPlan
 
-__all__ = ["plan", "Plan", "METHODS", "register"]
+__all__ = ["plan", "Plan", "TwoSwitchPlan", "METHODS", "register"]
 
 
 def plan(body: Body, x0, target, *, u_max: float, momentum: float,

@@ -35,7 +35,8 @@ and 4 use (−u_m, +u_m) (eq. 9).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -44,15 +45,15 @@ from numpy.typing import ArrayLike, NDArray
 from .._namespace import public_dir
 from .._validation import ANGLE_LIMIT, end_point_slack
 from ..body import Body
-from ..controls import Arc, arcs_summary, joint_kind
+from ..controls import Arc, joint_kind
 from ..errors import (MODULO_2PI_HINT, TIME_OPTIMAL_HINT, InvalidInputError, NoDriftError,
                       UnreachableTargetError)
 from ..quadrature import body_rotation, panel_count
 from ..reduced import ReducedSystem
-from ._motion import Motion
+from ._motion import Plan
 from ._registry import register
 
-__all__ = ["Plan", "plan_bang_bang", "phase_one", "initial_region", "two_switch_time",
+__all__ = ["TwoSwitchPlan", "plan_bang_bang", "phase_one", "initial_region", "two_switch_time",
            "two_switch_range", "speed_for_final_time", "LONGEST_PLAN", "WIDEST_SWEEP", "SPEED_GRID",
            "MOST_TURNS"]
 
@@ -86,7 +87,7 @@ def initial_region(q1: float, q2: float) -> int:
 
 
 @dataclass(frozen=True)
-class Plan(Motion):
+class TwoSwitchPlan(Plan):
     """A two-switch bang-bang plan: phase 1 to the surface, then two arcs on it.
 
     Attributes
@@ -114,8 +115,11 @@ class Plan(Motion):
         Body-angle error θ(t1) − θ_target at the end of phase 1 (rad).
     turns : int
         Whole turns added to the requested target angle (0 unless ``modulo_2pi``).
-    alternatives : tuple of Plan
+    alternatives : tuple of TwoSwitchPlan
         The other order of the last two arcs, where it reaches the target too.
+    reduced : ReducedSystem
+        The reduced-order system of the arcs on the surface (computed when
+        first needed).
     """
 
     method: ClassVar[str] = "bang-bang"
@@ -128,8 +132,11 @@ class Plan(Motion):
     eta2: float
     q3_t1: float
     turns: int = 0
-    alternatives: tuple["Plan", ...] = ()
-    reduced: ReducedSystem = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    alternatives: tuple["TwoSwitchPlan", ...] = ()
+
+    @cached_property
+    def reduced(self) -> ReducedSystem:
+        return ReducedSystem.for_target(self.body, self.target[:2], self.momentum, self.u_max)
 
     # -- structure ------------------------------------------------------------
 
@@ -163,18 +170,29 @@ class Plan(Motion):
             for i, u in enumerate(inputs)
         )
 
-    def summary(self) -> dict:
-        """The plan as plain values (for JSON): switching times, arcs, alternatives."""
+    def _details(self) -> dict:
         return {
-            "method": self.method, "sequence": self.sequence, "region": self.region,
-            "t1": self.t1, "t2": self.t2, "T": self.T, "eta1": self.eta1, "eta2": self.eta2,
-            "q3_t1": self.q3_t1, "x0": list(self.x0), "target": list(self.target),
-            "turns": self.turns, "momentum": self.momentum, "u_max": self.u_max,
-            "arcs": arcs_summary(self.arcs),
+            "sequence": self.sequence, "region": self.region, "t1": self.t1, "t2": self.t2,
+            "eta1": self.eta1, "eta2": self.eta2, "q3_t1": self.q3_t1,
             "alternatives": [{"sequence": alt.sequence, "T": alt.T, "t2": alt.t2,
                               "eta2": alt.eta2, "turns": alt.turns}
                              for alt in self.alternatives],
         }
+
+    def _rows(self) -> list[tuple[str, str]]:
+        order = {"-+": "(-u_m, -u_m) then (+u_m, +u_m)", "+-": "(+u_m, +u_m) then (-u_m, -u_m)"}
+        return [
+            ("sequence", f"{self.sequence}   {order[self.sequence]}"),
+            ("region of x0 (Fig. 2)", str(self.region)),
+            ("joint speed [rad/s]", f"{self.u_max:.6f}"),
+            ("t1 [s]", f"{self.t1:.6f}"),
+            ("t2 [s]", f"{self.t2:.6f}"),
+            ("eta(t1) [rad]", f"{self.eta1:.6f}"),
+            ("eta(t2) [rad]", f"{self.eta2:.6f}"),
+            ("q3(t1) [rad]", f"{self.q3_t1:.6f}"),
+            *((f"alternative {alt.sequence}", f"T = {alt.T:.6f} s")
+              for alt in self.alternatives),
+        ]
 
     # -- evaluation -----------------------------------------------------------
 
@@ -235,7 +253,7 @@ class _Order(NamedTuple):
 @register("bang-bang")
 def plan_bang_bang(body: Body, x0: tuple[float, float, float],
                    target: tuple[float, float, float], *, u_max: float, momentum: float,
-                   modulo_2pi: bool = False, final_time: float | None = None) -> Plan:
+                   modulo_2pi: bool = False, final_time: float | None = None) -> TwoSwitchPlan:
     """The paper's two-switch plan; call it through :func:`somersault.plan`.
 
     The arguments are those of :func:`somersault.plan`, already validated.
@@ -303,16 +321,16 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
             f"drift of momentum {momentum!r} kg·m²/s; a lower u_max shortens the sweep")
     region = initial_region(x0[0] - target[0], x0[1] - target[1])
 
-    def build(order: _Order, alternatives: tuple[Plan, ...] = ()) -> Plan:
+    def build(order: _Order, alternatives: tuple[TwoSwitchPlan, ...] = ()) -> TwoSwitchPlan:
         s = order.direction
-        return Plan(
+        return TwoSwitchPlan(
             body=body, x0=x0,
             target=(target[0], target[1], target[2] + _TWO_PI * order.turns),
             momentum=momentum, u_max=u_max, sequence="-+" if s < 0 else "+-", region=region,
             t1=t1, t2=t1 + abs(eta1 - order.eta2) / u_max,  # eq. (28)
             T=order.T, eta1=eta1, eta2=order.eta2,
             q3_t1=q3_t1 - _TWO_PI * order.turns, turns=order.turns,
-            alternatives=alternatives, reduced=reduced,
+            alternatives=alternatives,
         )
 
     return build(feasible[0], tuple(build(order) for order in feasible[1:]))

@@ -47,10 +47,10 @@ from numpy.typing import ArrayLike, NDArray
 from .._namespace import public_dir
 from .._validation import integer_option
 from ..body import Body
-from ..controls import Arc, arcs_summary, joint_kind
+from ..controls import Arc, joint_kind
 from ..errors import MISSING, InvalidInputError, OptimizationError, UnreachableTargetError
 from ..quadrature import body_rotation, composite_rule
-from ._motion import Motion
+from ._motion import Plan
 from ._registry import register
 from .time_optimal._model import casadi_module, serialized, solve_quietly, symbolic_model
 
@@ -133,7 +133,7 @@ def _guesses(body, x0, target, u_max, momentum, intervals, T, seed):
 
 
 @dataclass(frozen=True)
-class MinEffortPlan(Motion):
+class MinEffortPlan(Plan):
     """A minimum-effort motion with a fixed final time: constant rates on equal intervals.
 
     Attributes
@@ -156,6 +156,9 @@ class MinEffortPlan(Motion):
         Final error of the independent simulation (rad).
     solve_time : float
         Seconds.
+    arc_starts : ndarray, shape (len(arcs) + 1, 3)
+        The exact state at each arc's start, and at T (rad): joints linear,
+        θ by Gauss–Legendre quadrature of eq. (2).
     """
 
     method: ClassVar[str] = "min-effort"
@@ -167,7 +170,7 @@ class MinEffortPlan(Motion):
     runs: tuple[tuple[str, float, str], ...]
     final_error: NDArray = field(repr=False)
     solve_time: float
-    _starts: NDArray = field(repr=False, compare=False, default=None)  # type: ignore[assignment]
+    arc_starts: NDArray = field(repr=False, compare=False)
 
     turns: ClassVar[int] = 0
 
@@ -179,7 +182,7 @@ class MinEffortPlan(Motion):
         out = np.empty(times.shape + (3,))
         for i in np.unique(index):
             inside = index == i
-            arc, start = self.arcs[i], self._starts[i]
+            arc, start = self.arcs[i], self.arc_starts[i]
             local = times[inside] - arc.t_start
             out[inside, 0] = start[0] + arc.u[0] * local
             out[inside, 1] = start[1] + arc.u[1] * local
@@ -187,14 +190,16 @@ class MinEffortPlan(Motion):
                                                       local)
         return out[0] if t.ndim == 0 else out
 
-    def summary(self) -> dict:
-        """The motion as plain values (for JSON)."""
-        return {"method": self.method, "T": self.T, "x0": list(self.x0),
-                "target": list(self.target), "momentum": self.momentum, "u_max": self.u_max,
-                "effort": self.effort, "peak_joint_speed": self.peak_joint_speed,
-                "status": self.status, "solve_time": self.solve_time,
-                "runs": [{"guess": g, "effort": e, "status": s} for g, e, s in self.runs],
-                "arcs": arcs_summary(self.arcs)}
+    def _details(self) -> dict:
+        return {"effort": self.effort, "peak_joint_speed": self.peak_joint_speed,
+                "status": self.status, "final_error": [float(e) for e in self.final_error],
+                "solve_time": self.solve_time,
+                "runs": [{"guess": g, "effort": e, "status": s} for g, e, s in self.runs]}
+
+    def _rows(self) -> list[tuple[str, str]]:
+        return [("effort [rad^2/s]", f"{self.effort:.6f}"),
+                ("peak joint speed [rad/s]", f"{self.peak_joint_speed:.6f}"),
+                ("intervals", str(len(self.arcs))), ("IPOPT status", self.status)]
 
 
 def _exact_starts(body, x0, rates, h, momentum):
@@ -275,7 +280,7 @@ def plan_min_effort(body: Body, x0: tuple[float, float, float],
         body=body, x0=tuple(x0), target=tuple(target), momentum=momentum, u_max=u_max,
         T=final_time, arcs=arcs, effort=float(h * np.sum(rates**2)),
         peak_joint_speed=float(np.max(np.abs(rates))), status=status, runs=tuple(runs),
-        final_error=np.zeros(3), solve_time=0.0, _starts=starts)
+        final_error=np.zeros(3), solve_time=0.0, arc_starts=starts)
     simulation = simulate(body, x0, provisional, momentum=momentum, target=target)
     error = float(np.max(np.abs(simulation.final_error)))
     if not error <= SIMULATION_TOLERANCE:
@@ -287,7 +292,7 @@ def plan_min_effort(body: Body, x0: tuple[float, float, float],
         T=final_time, arcs=arcs, effort=provisional.effort,
         peak_joint_speed=provisional.peak_joint_speed, status=status, runs=tuple(runs),
         final_error=simulation.final_error, solve_time=time.perf_counter() - start,
-        _starts=starts)
+        arc_starts=starts)
 
 
 def longest_time(body: Body, x0, target, *, u_max: float, momentum: float,

@@ -15,7 +15,8 @@ from numpy.typing import NDArray
 
 from .._namespace import public_dir
 from ..body import Body
-from ..errors import InvalidInputError, SomersaultError
+from .._validation import check_plan
+from ..errors import InvalidInputError, SomersaultError, quoted
 
 __all__ = ["verify", "Verification", "VerificationError", "ENGINES"]
 
@@ -109,14 +110,15 @@ ENGINES: dict[str, Callable[..., Verification]] = {"mujoco": _mujoco_engine}
 """Engine name → function ``run(body, plan, **settings) -> Verification``."""
 
 
-def verify(body: Body, plan, *, engine: str = "mujoco", **settings) -> Verification:
+def verify(plan, *args, engine: str = "mujoco", **settings) -> Verification:
     """Run ``plan`` in an independent physics engine and compare.
+
+    Called as ``verify(plan)``; ``verify(body, plan)`` is accepted too, with
+    ``body`` the body the plan was made for.
 
     Parameters
     ----------
-    body : Body
-        Must be the body the plan was made for.
-    plan
+    plan : Plan
         Any plan (with ``arcs``, ``x(t)``, ``x0``, ``target``, ``momentum``,
         ``body``), from any planning method.
     engine : str, default ``"mujoco"``
@@ -133,23 +135,26 @@ def verify(body: Body, plan, *, engine: str = "mujoco", **settings) -> Verificat
     Raises
     ------
     InvalidInputError
-        An unknown engine, a plan for another body, bad settings.
+        Not a plan, an unknown engine, a body other than the plan's, bad
+        settings.
     MissingDependencyError
         The engine's package is not installed (the message names the extra).
     VerificationError
         The run failed or diverged (with the engine's warning), or the engine
         and this package's simulation disagree by more than the drive's lag.
     """
-    if not isinstance(body, Body):
-        raise InvalidInputError("body", body, "must be a somersault.Body")
-    if getattr(plan, "body", None) != body:
-        raise InvalidInputError("plan", type(plan).__name__,
-                                f"was made for a different body ({getattr(plan, 'body', None)!r}), "
-                                f"not for {body!r}")
+    if isinstance(plan, Body) and len(args) == 1:  # verify(body, plan)
+        body, plan = plan, args[0]
+        if getattr(plan, "body", None) != body:
+            raise InvalidInputError("body", body, f"is not the body the plan was made for "
+                                    f"({quoted(getattr(plan, 'body', None))})")
+    elif args:
+        raise InvalidInputError("args", args, "must be empty: verify(plan) or verify(body, plan)")
+    check_plan("plan", plan)
     try:
         run = ENGINES[engine]
     except (KeyError, TypeError):  # TypeError: an unhashable name, a list say
         raise InvalidInputError("engine", engine, f"must be one of {sorted(ENGINES)}") from None
-    return run(body, plan, **settings)
+    return run(plan.body, plan, **settings)
 
 __dir__ = public_dir(__all__)

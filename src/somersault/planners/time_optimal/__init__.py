@@ -79,7 +79,7 @@ import time
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import SimpleNamespace
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -87,11 +87,11 @@ from numpy.typing import ArrayLike, NDArray
 from ..._namespace import public_dir
 from ..._validation import ANGLE_LIMIT, integer_option
 from ...body import Body
-from ...controls import Arc, arcs_summary, evaluate_arcs
+from ...controls import Arc, evaluate_arcs
 from ...errors import (MODULO_2PI_HINT, InvalidInputError, OptimizationError, SomersaultError,
                        UnreachableTargetError)
 from ...quadrature import body_rotation
-from .._motion import Motion
+from .._motion import Plan
 from .._registry import register
 from ._model import serialized, symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
@@ -181,7 +181,7 @@ are long (~0.1 s), so two RK4 steps each."""
 
 
 @dataclass(frozen=True)
-class TimeOptimalPlan(Motion):
+class TimeOptimalPlan(Plan):
     """The minimum-time motion: arcs per joint at ±u_max or on singular arcs.
 
     Attributes
@@ -223,6 +223,10 @@ class TimeOptimalPlan(Motion):
         Seconds for transcription, refinement and the simulation check (not
         the Pontryagin check, nor the singular arcs' dense output: both are
         computed when first asked for).
+    trajectory : tuple
+        The dense output, one piece per arc: ``(kind, arc, start, dense)``
+        with ``kind`` ``"bang"`` (θ by quadrature from the state ``start``) or
+        ``"singular"`` (``dense(t)``, integrated when first evaluated).
     """
 
     method: ClassVar[str] = "time-optimal"
@@ -237,30 +241,44 @@ class TimeOptimalPlan(Motion):
     entry_multipliers: NDArray = field(repr=False)
     final_error: NDArray = field(repr=False)
     solve_time: float
-    _trajectory: Any = field(repr=False, compare=False, default=None)
+    trajectory: tuple = field(repr=False, compare=False)
 
     @cached_property
     def pontryagin(self) -> PontryaginCheck:
         """The check against Pontryagin's conditions (computed on first access, ~0.1 s)."""
         return pontryagin_check(self, self.terminal_multipliers, self.entry_multipliers)
 
-    def summary(self) -> dict:
-        """The motion as plain values (for JSON): T, arcs, checks, solver statistics."""
+    def _details(self) -> dict:
         def transcription(tr: Transcription) -> dict:
             return {"intervals": tr.intervals, "T": tr.T, "status": tr.status, "guess": tr.guess,
                     "solve_time": tr.solve_time,
                     "runs": [{"guess": g, "T": t, "status": st} for g, t, st in tr.runs]}
         return {
-            "method": self.method, "T": self.T, "x0": list(self.x0), "target": list(self.target),
-            "turns": self.turns, "momentum": self.momentum, "u_max": self.u_max,
-            "arcs": arcs_summary(self.arcs, self.x), "singular_arcs": self.singular_arcs,
-            "refinement_status": self.refinement_status,
-            "planned_final_error": [float(e) for e in self.final_error],
+            "singular_arcs": self.singular_arcs, "refinement_status": self.refinement_status,
+            "final_error": [float(e) for e in self.final_error],
             "pontryagin": self.pontryagin.summary(),
             "optimality_certified": bool(self.pontryagin.holds), "solve_time": self.solve_time,
             "transcription": transcription(self.transcription),
             "coarse_transcription": transcription(self.coarse_transcription),
         }
+
+    def _rows(self) -> list[tuple[str, str]]:
+        check = self.pontryagin
+        rows = [
+            ("transcription T [s]", f"{self.transcription.T:.6f} "
+                                    f"(N = {self.transcription.intervals})"),
+            ("singular arcs", self.singular_arcs),
+            ("Pontryagin", f"{'holds' if check.holds else 'does not hold'} to "
+                           f"{check.tolerance:g} (|H| {check.hamiltonian:.1e}, sign "
+                           f"{check.sign_violation:.1e}, switches {check.switch_residual:.1e}, "
+                           f"singular {check.singular_residual:.1e})"),
+            ("solve time [s]", f"{self.solve_time:.3f}"),
+        ]
+        for index, arc in enumerate(self.arcs):
+            rows.append((f"arc {index + 1} [s]", f"{arc.t_start:.6f} .. {arc.t_end:.6f}   "
+                                               f"u = ({arc.u[0]:+.3f}, {arc.u[1]:+.3f})   "
+                                               f"{arc.kind[0]}, {arc.kind[1]}"))
+        return rows
 
     def x(self, t: ArrayLike) -> NDArray:
         """The motion's state at time(s) ``t`` in [0, T]: shape (3,) or (N, 3).
@@ -288,7 +306,7 @@ class TimeOptimalPlan(Motion):
 def _evaluate_trajectory(plan: TimeOptimalPlan, t: ArrayLike) -> NDArray:
     t, times = plan._times(t)
     out = np.empty(times.shape + (3,))
-    pieces = plan._trajectory
+    pieces = plan.trajectory
     for index, (kind, arc, start, dense) in enumerate(pieces):
         last = index == len(pieces) - 1
         inside = (times >= arc.t_start) & ((times <= arc.t_end) if last else (times < arc.t_end))
@@ -317,7 +335,7 @@ def _at_target(body: Body, x0, momentum: float, u_max: float) -> TimeOptimalPlan
         turns=0, transcription=nothing, coarse_transcription=nothing,
         refinement_status="already at the target", singular_arcs="none",
         terminal_multipliers=np.zeros(3), entry_multipliers=np.zeros(0),
-        final_error=np.zeros(3), solve_time=0.0, _trajectory=(("bang", arc, np.array(x0), None),))
+        final_error=np.zeros(3), solve_time=0.0, trajectory=(("bang", arc, np.array(x0), None),))
 
 
 def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
@@ -681,7 +699,7 @@ def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcript
             "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
         terminal_multipliers=refined.terminal_multipliers,
         entry_multipliers=refined.entry_multipliers, final_error=simulation.final_error,
-        solve_time=0.0, _trajectory=pieces)
+        solve_time=0.0, trajectory=pieces)
     return plan, float(np.max(np.abs(simulation.final_error)))
 
 
