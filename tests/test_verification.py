@@ -150,8 +150,9 @@ def test_gravity_does_not_change_the_rotation_and_the_cg_follows_the_parabola(pa
 
 def test_a_plan_for_another_body_is_refused(paper_plan, nam2003):
     other = dataclasses.replace(nam2003, M=41.0)
-    with pytest.raises(InvalidInputError, match="different body"):
+    with pytest.raises(InvalidInputError) as info:
         verify(other, paper_plan)
+    assert info.value.field == "body" and info.value.value == other
 
 
 def test_an_unstable_run_reports_mujocos_warning(paper_plan, nam2003):

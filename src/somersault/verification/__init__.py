@@ -145,9 +145,10 @@ def verify(plan, *args, engine: str = "mujoco", **settings) -> Verification:
     """
     if isinstance(plan, Body) and len(args) == 1:  # verify(body, plan)
         body, plan = plan, args[0]
-        if getattr(plan, "body", None) != body:
+        check_plan("plan", plan)
+        if plan.body != body:
             raise InvalidInputError("body", body, f"is not the body the plan was made for "
-                                    f"({quoted(getattr(plan, 'body', None))})")
+                                    f"({quoted(plan.body)})")
     elif args:
         raise InvalidInputError("args", args, "must be empty: verify(plan) or verify(body, plan)")
     check_plan("plan", plan)
