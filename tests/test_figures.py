@@ -31,6 +31,7 @@ from somersault.kinematics import segment_positions
 from somersault.figures import (
     LABELS,
     MOST_SWITCH_LABELS,
+    motion_figures,
     paper_figures,
     plot_filmstrip,
     plot_h_functions,
@@ -68,7 +69,8 @@ def test_fig2_regions_surface_and_the_examples_phase_one(paper_plan):
     example = plot.artists["example"]
     assert example.xyann == (-0.5, 0.0)  # x0 − target
     assert example.xy == (pytest.approx(paper_plan.eta1), pytest.approx(paper_plan.eta1))
-    assert example.arrow_patch.get_linewidth() > plot.artists["arrows"][0].arrow_patch.get_linewidth()
+    arrow = plot.artists["arrows"][0]
+    assert example.arrow_patch.get_linewidth() > arrow.arrow_patch.get_linewidth()
     assert "Reg. 2" in plot.artists["example_start"].get_label()
     assert "[rad]" in plot.ax.get_xlabel() and "[rad]" in plot.ax.get_ylabel()
     assert "Fig. 2" in plot.ax.get_title()
@@ -152,7 +154,8 @@ def _inside(pixels, box, pad=0.0):
 def _all_texts(figure):
     texts = []
     for ax in figure.axes:
-        texts += [ax.get_title(), ax.get_xlabel(), ax.get_ylabel(), *(t.get_text() for t in ax.texts)]
+        texts += [ax.get_title(), ax.get_xlabel(), ax.get_ylabel(),
+                  *(t.get_text() for t in ax.texts)]
         texts += [t.get_text() for t in ax.get_xticklabels() + ax.get_yticklabels()]
         legend = ax.get_legend()
         if legend is not None:
@@ -163,7 +166,8 @@ def _all_texts(figure):
 
 
 def test_one_notation_with_psi_for_the_joints_in_every_figure(figures):
-    assert r"\psi_{1,\mathrm{target}}" in LABELS["q1"] and r"\theta_{\mathrm{target}}" in LABELS["q3"]
+    assert r"\psi_{1,\mathrm{target}}" in LABELS["q1"]
+    assert r"\theta_{\mathrm{target}}" in LABELS["q3"]
     for name, plot in figures.items():
         text = " ".join(_all_texts(plot.figure))
         assert "φ" not in text and "phi" not in text, name
@@ -583,6 +587,22 @@ def test_each_phase_is_logged_and_shown_on_stderr(reproduced):
                   "writing animation.mp4"):
         assert phase in messages
     assert messages[-1] == "writing report.md"  # the report comes last
+
+
+def test_a_motion_of_another_method_is_compared_with_the_plans_it_is_given(paper_plan,
+                                                                           tmp_path):
+    pytest.importorskip("casadi")
+    fastest = plan(paper_plan.body, paper_plan.x0, paper_plan.target, u_max=paper_plan.u_max,
+                   momentum=paper_plan.momentum, method="time-optimal")
+    assert sorted(motion_figures(fastest)) == ["filmstrip", "inputs", "states"]
+    figures = motion_figures(fastest, others={"two-switch": paper_plan})
+    assert sorted(figures) == ["comparison", "filmstrip", "inputs", "states"]
+    assert {"time-optimal", "two-switch"} <= set(figures["comparison"].artists)
+    assert "time-optimal, as Fig. 5(a)" in figures["states"].ax.get_title()
+    # write_figures plans the two-switch motion between the same states to compare with.
+    files = write_figures(fastest, tmp_path, formats=("png",), dpi=50)
+    assert sorted(path.name for path in files) == ["comparison.png", "filmstrip.png",
+                                                   "inputs.png", "states.png"]
 
 
 def test_plot_and_animate_commands(tmp_path, capsys):

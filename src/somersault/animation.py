@@ -1,12 +1,14 @@
-"""An animation of a planned motion: the three-link figure turning about its fixed CG, or diving.
+"""Animation (the presentation layer): a planned motion, turning about its fixed CG or diving.
 
-Presentation only (the core never imports it). Each frame is rendered once
-with matplotlib's Agg canvas; the frames are written as an animated GIF with
-Pillow, and as an MP4 with the ffmpeg that the ``imageio-ffmpeg`` package
-ships, when it is installed. Both hold the last frame for a moment (``hold``)
-before they loop. Every file appears whole or not at all
-(:func:`somersault._output.atomic_path`). Progress is logged at INFO on the
-``somersault.animation`` logger. Requires the ``figures`` extra.
+The three-link figure is drawn with the primitives of :mod:`somersault.figures`
+(:func:`~somersault.figures.body_outline`, :func:`~somersault.figures.head_circle`,
+:func:`~somersault.figures.head_handle`); the layers below never import this
+module. Each frame is rendered once with matplotlib's Agg canvas; the frames
+are written as an animated GIF with Pillow, and as an MP4 with the ffmpeg that
+the ``imageio-ffmpeg`` package ships, when it is installed. Both hold the last
+frame for a moment (``hold``) before they loop. Every file appears whole or not
+at all (:func:`somersault._output.atomic_path`). Progress is logged at INFO on
+the ``somersault.animation`` logger. Requires the ``figures`` extra.
 
 A dive (:func:`render_frames` with a ``flight``) is drawn to scale by
 :func:`dive_scene`: the platform's top is where the lowest body point is at
@@ -33,7 +35,7 @@ from numpy.typing import NDArray
 from ._namespace import public_dir
 from ._output import atomic_path
 from ._validation import check_plan, check_range, finite_scalar, flag, output_folder
-from .figures import COLOURS, HEAD_STYLE, _head_handle, body_outline, head_circle
+from .figures import COLOURS, HEAD_STYLE, body_outline, head_circle, head_handle
 from .kinematics import segment_positions
 from .simulation import simulate
 
@@ -165,7 +167,7 @@ def _simulated(plan, times: NDArray) -> tuple[NDArray, NDArray]:
 
 def _frame_drawer(ax: Axes, plan, t: NDArray, x: NDArray, frame_index: NDArray,
                   scene: DiveScene | None, flight=None) -> tuple[Callable, dict]:
-    """Draw everything fixed; return ``draw(i)``, which moves the body to frame ``i``, and the artists.
+    """Draw everything fixed; return ``draw(i)``, moving the body to frame ``i``, and the artists.
 
     ``t``, ``x`` are the dense simulation; frame ``i`` is sample ``frame_index[i]``;
     the arm-tip trace runs through every sample up to it.
@@ -223,7 +225,7 @@ def _frame_drawer(ax: Axes, plan, t: NDArray, x: NDArray, frame_index: NDArray,
     stamp = ax.text(*stamp_at, "", transform=ax.transAxes, ha=stamp_align, va="top",
                     fontsize=10, family="monospace")
     scenery = handles
-    handles = [body_line, _head_handle(), arm_line, leg_line, cg_dot, trace, *scenery]
+    handles = [body_line, head_handle(), arm_line, leg_line, cg_dot, trace, *scenery]
     legend = ax.figure.legend(handles, [h.get_label() for h in handles],
                               loc="outside lower center", ncols=3, fontsize=8, frameon=False)
     artists = {"trunk": body_line, "head": head, "arm": arm_line, "leg": leg_line,

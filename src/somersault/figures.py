@@ -1,8 +1,9 @@
-"""The paper's figures (Figs. 2–5c), drawn from the package's own functions.
+"""Figures (the presentation layer): the paper's Figs. 2–5(c), drawn from the package's functions.
 
-Presentation only: the model, planners and simulation never import this
-module. Every function takes an optional ``ax`` (a new figure is made if it
-is None), draws on it and returns a :class:`Plot` holding the figure, the
+Presentation only: the layers below (model, planners, verification, dive)
+never import this module, and nothing here plans a motion: every plan drawn
+is passed in. Every function takes an optional ``ax`` (a new figure is made if
+it is None), draws on it and returns a :class:`Plot` holding the figure, the
 axes and the artists it drew, by name. Every curve comes from the package's
 functions (the plan's closed forms, :class:`~somersault.reduced.ReducedSystem`,
 :func:`~somersault.simulate`, :mod:`~somersault.kinematics`); nothing is
@@ -21,7 +22,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -48,6 +49,7 @@ __all__ = [
     "draw_body",
     "head_circle",
     "body_outline",
+    "head_handle",
     "plot_comparison",
     "paper_figures",
     "motion_figures", "COLOURS"]
@@ -553,8 +555,8 @@ def draw_body(ax: Axes, positions: SegmentPositions, offset: Sequence[float] = (
     }
 
 
-def _head_handle() -> Line2D:
-    """A legend entry that looks like the head."""
+def head_handle() -> Line2D:
+    """A legend entry that looks like the head (:data:`HEAD_STYLE`), for any drawing of the body."""
     return Line2D([], [], ls="", marker="o", ms=7, mfc=HEAD_STYLE["facecolor"],
                   mec=HEAD_STYLE["edgecolor"], mew=HEAD_STYLE["linewidth"], label="head")
 
@@ -663,7 +665,7 @@ def plot_filmstrip(plan, *, frames: int = 12, simulation: Simulation | None = No
     first_frame["arm"].set_label("arm")
     first_frame["leg"].set_label("leg")
     first_frame["cg"].set_label("system CG")
-    handles = [first_frame["body"], _head_handle(), first_frame["arm"], first_frame["leg"],
+    handles = [first_frame["body"], head_handle(), first_frame["arm"], first_frame["leg"],
                first_frame["cg"]]
     legend = _legend_below(ax, handles, ncols=5)
     if own_figure:
@@ -774,19 +776,27 @@ def _drawn(makers: dict) -> dict[str, Plot]:
     return figures
 
 
-def motion_figures(plan, simulation: Simulation | None = None) -> dict[str, Plot]:
+def motion_figures(plan, simulation: Simulation | None = None, *,
+                   others: Mapping[str, Any] | None = None) -> dict[str, Plot]:
     """The figures that make sense for ``plan``'s method.
 
     A two-switch plan gets :func:`paper_figures`. Any other motion gets its
-    states, inputs and filmstrip (the Fig. 5 panels), and a comparison with the
-    two-switch plan between the same states where that exists. Each figure is
-    logged (INFO) as it is drawn.
+    states, inputs and filmstrip (the Fig. 5 panels), and with ``others`` a
+    comparison with them (:func:`plot_comparison`). Each figure is logged
+    (INFO) as it is drawn.
+
+    Parameters
+    ----------
+    plan : Plan
+        The motion drawn.
+    simulation : Simulation, optional
+        ``plan`` simulated at the times drawn (400 evenly spaced by default).
+    others : mapping of str to Plan, optional
+        Other motions between the same states, by label, drawn beside a plan
+        that is not two-switch in the ``"comparison"`` figure.
     """
     if plan.method == "bang-bang":
         return paper_figures(plan, simulation)
-    from .errors import UnreachableTargetError  # noqa: PLC0415
-    from .planners import plan as make_plan  # noqa: PLC0415
-
     if simulation is None:
         simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
                               t_eval=np.linspace(0.0, plan.T, 400))
@@ -799,14 +809,9 @@ def motion_figures(plan, simulation: Simulation | None = None) -> dict[str, Plot
     for name, key in (("states", "Fig. 5(a)"), ("inputs", "Fig. 5(b)"), ("filmstrip", "Fig. 5(c)")):
         ax = figures[name].ax
         ax.set_title(ax.get_title().replace(key, f"{plan.method}, as {key}"), fontsize=10)
-    try:
-        two_switch = make_plan(plan.body, plan.x0, plan.target, u_max=plan.u_max,
-                               momentum=plan.momentum)
-    except UnreachableTargetError:
-        two_switch = None
-    if two_switch is not None:
+    if others:
         figures.update(_drawn({"comparison": lambda: plot_comparison(
-            {plan.method: plan, "two-switch": two_switch})}))
+            {plan.method: plan, **others})}))
     return figures
 
 __dir__ = public_dir(__all__)

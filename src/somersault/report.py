@@ -1,6 +1,6 @@
-"""Write the paper's figures, the animation and a report of paper against computed values.
+"""Report (the presentation layer): write the figures, the animation and the paper's values.
 
-Presentation layer: ``somersault reproduce``, ``somersault plot`` and
+``somersault reproduce``, ``somersault plot`` and
 ``somersault animate`` are thin wrappers over these functions. Every file
 appears whole or not at all (written under a temporary name and renamed into
 place), and each phase is logged at INFO on the ``somersault`` loggers
@@ -20,8 +20,10 @@ from ._namespace import public_dir
 from ._output import atomic_path, write_text_atomically
 from ._validation import check_plan, flag, integer_option, output_folder
 from .animation import write_animation
+from .errors import UnreachableTargetError
 from .figures import Plot, motion_figures
 from .paper import EXAMPLE, Comparison, PaperExample, compare_with_paper
+from .planners import plan as make_plan
 from .simulation import Simulation, simulate
 
 __all__ = ["write_figures", "save_figures", "write_animation", "reproduce", "Reproduction",
@@ -110,7 +112,8 @@ def write_figures(plan, out_dir: str | Path, *, simulation: Simulation | None = 
 
     A two-switch plan gets Figs. 2–5(c) (``fig2_regions.png`` and so on); a
     motion of another method its states, inputs, filmstrip and a comparison
-    with the two-switch plan.
+    with the two-switch plan between the same states, when that exists
+    (planned here, with the same ``u_max`` and momentum).
 
     Parameters
     ----------
@@ -132,7 +135,19 @@ def write_figures(plan, out_dir: str | Path, *, simulation: Simulation | None = 
     check_plan("plan", plan)
     dpi = _dpi(dpi)
     out_dir = output_folder("out", out_dir)
-    return save_figures(motion_figures(plan, simulation), out_dir, formats=formats, dpi=dpi)
+    two_switch = None if plan.method == "bang-bang" else _two_switch(plan)
+    others = None if two_switch is None else {"two-switch": two_switch}
+    return save_figures(motion_figures(plan, simulation, others=others), out_dir,
+                        formats=formats, dpi=dpi)
+
+
+def _two_switch(plan):
+    """The two-switch plan between ``plan``'s states, or None if the target is out of its reach."""
+    try:
+        return make_plan(plan.body, plan.x0, plan.target, u_max=plan.u_max,
+                         momentum=plan.momentum)
+    except UnreachableTargetError:
+        return None
 
 
 @dataclass(frozen=True)
