@@ -1,7 +1,8 @@
-r"""The three-link planar body: parameters, presets and body files.
+r"""Body (the bottom layer): the three-link planar body's parameters, presets and body files.
 
-This is the bottom of the package: nothing here imports any other module of
-somersault except the error types.
+It imports only the package's helpers (errors, input checks, the namespace)
+and, lazily, :mod:`somersault.dynamics` for the two bounds over all postures
+cached on a body (:attr:`Body.inertia_range`, :attr:`Body.reaction_bound`).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ class MassCoefficients:
 
     @cached_property
     def matrix(self) -> np.ndarray:
-        """a, b, c as rows over the basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)), shape (3, 4), read-only."""
+        """a, b, c as rows over (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)), shape (3, 4), read-only."""
         matrix = np.array([
             [self.k1 + self.k2 + self.k3, 2.0 * self.k6, 2.0 * self.k7, 2.0 * self.k8],
             [self.k4, self.k6, 0.0, self.k8],
