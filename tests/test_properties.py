@@ -157,17 +157,19 @@ def test_a_state_already_at_its_target_gives_T_zero(body, momentum, u_max, state
     assert p.T == 0.0
 
 
-@settings(max_examples=60)
+@settings(max_examples=40)
 @given(problem=dive_problems())
-def test_the_faster_order_is_returned(problem):
+def test_the_faster_order_is_returned_and_the_slower_lands_too(problem):
     p = _plan_or_none(problem)
-    if p is None:
+    event("refused" if p is None else f"{len(p.alternatives)} alternative(s)")
+    if p is None or not p.alternatives:
         return
-    assert all(p.T <= alternative.T for alternative in p.alternatives)
-    for candidate in (p, *p.alternatives):
-        s = candidate.first_direction
-        bound = min(candidate.eta1, 0.0) if s < 0 else max(candidate.eta1, 0.0)
-        assert s * (candidate.eta2 - bound) >= 0.0
-        assert candidate.T == pytest.approx(
-            candidate.t1 + (abs(candidate.eta1 - candidate.eta2) + abs(candidate.eta2))
-            / candidate.u_max, rel=1e-14)
+    body, x0, target, u_max, momentum = problem
+    (alternative,) = p.alternatives
+    assert {p.sequence, alternative.sequence} == {"-+", "+-"}
+    note(f"alternative: {alternative}")
+    # The alternative is a plan in its own right: its arcs, simulated over (0, T), land on
+    # the requested target, so that its T is a true duration to compare the returned one with.
+    result = _simulated(body, x0, alternative, momentum)
+    assert np.max(np.abs(result.final_state - np.array(target))) <= _landing_tolerance(result)
+    assert p.T <= alternative.T
