@@ -55,15 +55,22 @@ def joint_errors(draw) -> tuple[float, float]:
 
 
 @st.composite
-def dive_problems(draw):
-    """(body, x0, target, u_max, momentum) with 0.3 … 4π rad of rotation along the momentum."""
+def dive_problems(draw, both_sides: bool = False):
+    """(body, x0, target, u_max, momentum) with 0.3 … 4π rad of rotation along the momentum.
+
+    With ``both_sides``, the target angle lies 0.001 … 4π rad either along the momentum (ahead
+    of the drift) or against it (behind), where the two-switch plan may not reach it.
+    """
     body = draw(bodies())
     momentum = draw(momenta())
     u_max = draw(st.floats(1.0, 10.0))
     phi1, phi2 = draw(st.floats(-1.5, 1.5)), draw(st.floats(-1.5, 1.5))
     q1, q2 = draw(joint_errors())
     theta0 = draw(st.floats(-math.pi, math.pi))
-    rotation = draw(st.floats(0.3, 4.0 * math.pi))
+    if both_sides:
+        rotation = draw(st.floats(1e-3, 4.0 * math.pi)) * draw(st.sampled_from([1.0, -1.0]))
+    else:
+        rotation = draw(st.floats(0.3, 4.0 * math.pi))
     x0 = (phi1 + q1, phi2 + q2, theta0)
-    target = (phi1, phi2, theta0 + math.copysign(rotation, momentum))
+    target = (phi1, phi2, theta0 + math.copysign(1.0, momentum) * rotation)
     return body, x0, target, u_max, momentum
