@@ -37,7 +37,8 @@ only shrinks.
 from __future__ import annotations
 
 import ast
-from collections import defaultdict, deque
+from collections import deque
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -69,11 +70,11 @@ KNOWN_EDGES: dict[tuple[str, str], str] = {
         "dynamics.inertia_bounds and dynamics.reaction_bound; quadrature, dive, "
         "planners.time_optimal, verification.mujoco_engine and their tests read them off Body",
     ("somersault.planners._motion", "somersault.verification"):
-        "Plan.verify() (issue 20, §1) imports verification.verify when called: a convenience "
-        "method that calls up a layer, as DataFrame.plot calls pandas' plotting layer",
+        "Plan.verify() imports verification.verify when called: a convenience method that "
+        "calls up a layer, as DataFrame.plot calls pandas' plotting layer",
     ("somersault.planners.time_optimal.pontryagin", "somersault.planners.time_optimal"):
         "type-only import of TimeOptimalPlan from the package's __init__, which imports "
-        "pontryagin: the result class is to move out of __init__ (issue 20, §3)",
+        "pontryagin: gone once the result class has a module of its own",
     ("somersault.verification.mujoco_engine", "somersault.verification"):
         "imports Verification and VerificationError from the package's __init__, which "
         "imports mujoco_engine lazily to run it",
@@ -151,10 +152,19 @@ def _statements(tree: ast.Module):
 
 
 def _imports(module: str, path: Path) -> list[Import]:
-    """The edges into the package from ``module``'s import statements."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
-    where = path.relative_to(SOURCE.parent).as_posix()
+    """The edges into the package from the import statements of ``module``, read from ``path``."""
+    return _edges(module, path.read_text(encoding="utf-8"), path.name == "__init__.py",
+                  path.relative_to(SOURCE.parent).as_posix())
+
+
+def _edges(module: str, text: str, is_package: bool, where: str,
+           modules: Collection[str] = MODULES) -> list[Import]:
+    """The edges into the package from the import statements of ``text``, the code of ``module``.
+
+    ``modules`` are the package's modules, which tell a submodule from a name imported.
+    """
+    tree = ast.parse(text, filename=where)
+    package = module if is_package else module.rpartition(".")[0]
     edges = []
 
     def add(imported: str, names: tuple[str, ...], node: ast.stmt, kind: str):
@@ -175,9 +185,9 @@ def _imports(module: str, path: Path) -> list[Import]:
         if not (source == PACKAGE or source.startswith(PACKAGE + ".")):
             continue
         names = tuple(alias.name for alias in node.names
-                      if f"{source}.{alias.name}" not in MODULES)
+                      if f"{source}.{alias.name}" not in modules)
         for alias in node.names:
-            if f"{source}.{alias.name}" in MODULES:
+            if f"{source}.{alias.name}" in modules:
                 add(f"{source}.{alias.name}", (), node, kind)
         if names:
             add(source, names, node, kind)
@@ -314,12 +324,37 @@ def test_every_known_edge_is_still_needed(edge):
 
 
 def test_the_parser_finds_every_kind_of_import():
-    sites = defaultdict(set)
-    for edge in IMPORTS:
-        sites[edge.kind].add((edge.importer, edge.imported))
-    # Witnesses of each kind, so that a parser that missed one would fail here.
-    assert ("somersault.body", "somersault.errors") in sites["top-level"]
-    assert ("somersault.cli", "somersault.report") in sites["lazy"]
-    assert sites["type-only"] or not any("TYPE_CHECKING" in path.read_text(encoding="utf-8")
-                                         for path in MODULES.values())
-    assert ("somersault.cli", PACKAGE) in sites["top-level"]  # from . import __version__
+    code = """
+import numpy
+import somersault.dynamics
+from typing import TYPE_CHECKING
+from . import __version__, sibling
+from .. import body
+from ..errors import InvalidInputError, quoted
+from .inner import part as alias
+
+if TYPE_CHECKING:
+    from ..report import Reproduction
+
+
+def lazy():
+    import somersault.kinematics as kinematics
+"""
+    modules = {"somersault", "somersault.body", "somersault.dynamics", "somersault.errors",
+               "somersault.kinematics", "somersault.report", "somersault.layer",
+               "somersault.layer.sibling", "somersault.layer.inner", "somersault.layer.inner.part"}
+    found = {(edge.imported, edge.names, edge.line, edge.kind)
+             for edge in _edges("somersault.layer.example", code, False, "example.py", modules)}
+    assert found == {
+        ("somersault.dynamics", (), 3, "top-level"),
+        ("somersault.layer", ("__version__",), 5, "top-level"),
+        ("somersault.layer.sibling", (), 5, "top-level"),
+        ("somersault.body", (), 6, "top-level"),
+        ("somersault.errors", ("InvalidInputError", "quoted"), 7, "top-level"),
+        ("somersault.layer.inner.part", (), 8, "top-level"),
+        ("somersault.report", ("Reproduction",), 11, "type-only"),
+        ("somersault.kinematics", (), 15, "lazy"),
+    }
+    package_face = _edges("somersault.layer", "from .. import __version__", True, "x.py", modules)
+    assert [(edge.imported, edge.names) for edge in package_face] == [
+        ("somersault", ("__version__",))]
