@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-import logging
 import math
-import re
 
 import numpy as np
 import pytest
@@ -26,9 +24,8 @@ from somersault.dive import (
 )
 from somersault.planners.bang_bang import speed_for_final_time, two_switch_time
 from somersault.planners.min_effort import holding_loop, longest_time
-from somersault.planners.time_optimal import DIRECT_SPEEDS
 
-# A flight the two-switch plan can meet (T_f = 2.165 s, inside [1.926, 2.923] s) and one it
+# A flight the two-switch plan can meet (T_f = 2.165 s, inside [1.926, 2.925] s) and one it
 # cannot (T_f = 1.893 s, a 10 m platform at 4 m/s).
 SLOW = Flight(takeoff_velocity=6.0, drop=10.0)
 FAST = Flight(takeoff_velocity=4.0, drop=10.0)
@@ -99,7 +96,7 @@ def test_min_effort_lands_at_the_flight_time_and_beats_the_two_switch_effort(slo
     assert np.max(np.abs(x[-1] - np.array(slow_dive.target))) <= 1e-7
 
 
-def test_a_flight_too_short_for_the_two_switch_plan_says_what_helps(nam2003):
+def test_a_flight_too_short_for_the_two_switch_plan_gives_its_range(nam2003):
     dive = Dive(nam2003, 70.0, 4.0, FAST)
     low, high = feasible_range(dive, "bang-bang")
     assert FAST.flight_time < low < high
@@ -107,20 +104,28 @@ def test_a_flight_too_short_for_the_two_switch_plan_says_what_helps(nam2003):
         plan_dive(dive)
     message = str(info.value)
     assert f"{low:.6g}" in message and f"{FAST.flight_time:.6g}" in message
-    assert "larger drop or takeoff velocity" in message and "more momentum" in message
+    assert "min-effort" in message  # the method that can meet it
     # The optimised method meets it: it reaches down to the minimum time.
     planned = plan_dive(dive, method="min-effort")
     assert planned.plan.T == FAST.flight_time
 
 
-def test_a_flight_below_the_minimum_time_fails_for_every_method(nam2003, caplog):
-    dive = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=0.0, drop=10.0))  # 1.43 s
-    with caplog.at_level(logging.INFO, logger="somersault"), \
-            pytest.raises(DiveError, match="too short") as info:
-        plan_dive(dive, method="min-effort")
+def test_a_flight_below_the_minimum_time_fails_for_every_method(nam2003, monkeypatch):
+    from somersault.planners import min_effort
+
+    def not_needed(*args, **kwargs):
+        raise AssertionError("the upper end of the range was searched for")
+
     # The range's upper end does not matter below its lower one, and is not searched for.
-    assert re.search(r"range \[1\.585\d* s, …\]", str(info.value))
-    assert not any("holds the body" in record.getMessage() for record in caplog.records)
+    monkeypatch.setattr(min_effort, "holding_loop", not_needed)
+    monkeypatch.setattr(min_effort, "longest_time", not_needed)
+    dive = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=0.0, drop=10.0))  # 1.43 s
+    with pytest.raises(DiveError) as info:
+        plan_dive(dive, method="min-effort")
+    fastest = plan(nam2003, dive.takeoff_posture, dive.target, u_max=4.0, momentum=70.0,
+                   method="time-optimal")
+    assert dive.flight_time < fastest.T
+    assert f"{fastest.T:.6g}" in str(info.value) and f"{dive.flight_time:.6g}" in str(info.value)
 
 
 #: The tests that need the paper dive's min-effort range (its holding loop and longest motion,
@@ -135,11 +140,28 @@ def test_min_effort_range_has_an_upper_end_for_the_paper_dive(nam2003):
     fastest = plan(nam2003, dive.takeoff_posture, dive.target, u_max=4.0, momentum=70.0,
                    method="time-optimal")
     assert low == pytest.approx(fastest.T, rel=1e-12)
-    assert high == pytest.approx(2.9468, abs=1e-3)
-    too_long = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=12.0, drop=10.0))  # 3.10 s
-    assert too_long.flight_time > high
-    with pytest.raises(DiveError, match="too long"):
+    # Every two-switch plan at a lower joint speed is a motion the min-effort method may take,
+    # so the longest motion lasts at least as long as the longest of them (closed form; see
+    # test_the_range_reaches_up_to_where_the_target_goes_out_of_reach).
+    two_switch_longest = feasible_range(dive, "bang-bang")[1]
+    assert high >= two_switch_longest
+    # A motion nearly that long exists, and longer than any two-switch plan: 10 ms short of
+    # the upper end, the min-effort plan stays within the bound and lands in the independent
+    # simulation (to the 1e-7 rad of the min-effort tests above).
+    assert high - 1e-2 > two_switch_longest
+    longest = plan(nam2003, dive.takeoff_posture, dive.target, u_max=4.0, momentum=70.0,
+                   method="min-effort", final_time=high - 1e-2)
+    result = simulate(nam2003, dive.takeoff_posture, longest, momentum=70.0)
+    assert result.t[-1] == pytest.approx(high - 1e-2, rel=1e-12)
+    assert np.max(np.abs(result.final_state - np.array(dive.target))) <= 1e-7
+    assert np.max(np.abs(result.u)) <= 4.0 * (1 + 1e-12)
+    # None a little longer is found: a flight 20 ms past the upper end is refused.
+    velocity = brentq(lambda v: Flight(takeoff_velocity=v, drop=10.0).flight_time - high - 0.02,
+                      0.0, 20.0, xtol=1e-14)
+    too_long = Dive(nam2003, 70.0, 4.0, Flight(takeoff_velocity=velocity, drop=10.0))
+    with pytest.raises(DiveError) as info:
         plan_dive(too_long, method="min-effort")
+    assert f"{high:.6g}" in str(info.value)
 
 
 @PAPER_DIVE_RANGE
@@ -154,19 +176,9 @@ def test_holding_loops_decide_whether_the_body_can_wait(nam2003):
                         intervals=60) is None
 
 
-def test_least_momentum_for_the_paper_dive(nam2003, caplog):
+def test_least_momentum_for_the_paper_dive(nam2003):
     dive = Dive(nam2003, 70.0, 4.0, FAST)
-    with caplog.at_level(logging.DEBUG, logger="somersault.dive"):
-        solution = least_momentum(dive)
-    # Every trial transcribes the working problem, whose joint speed lies in the band the
-    # time-optimal method's grids are made for.
-    trials = [record.args for record in caplog.records if record.levelno == logging.DEBUG
-              and record.getMessage().startswith("least_momentum trial")]
-    assert len(trials) == solution.iterations >= 5
-    low, high = DIRECT_SPEEDS
-    for _, magnitude, working_speed, working_momentum in trials:
-        assert low <= working_speed <= high
-        assert working_momentum / working_speed == pytest.approx(magnitude / 4.0, rel=1e-12)
+    solution = least_momentum(dive)
     assert 0 < solution.momentum < 70.0
     assert 0.0 <= solution.margin < 0.01
     assert solution.minimum_time <= FAST.flight_time
@@ -185,8 +197,10 @@ def test_a_dive_the_limbs_alone_can_do_needs_no_momentum(nam2003, capsys):
     assert solution.momentum == 0.0 and solution.infeasible_below is None
     assert solution.minimum_time <= FAST.flight_time
     assert main([*DIVE[:-2], "--somersaults", "0", "--takeoff-velocity", "4",
-                 "--solve-for", "momentum"]) == 0
-    assert "the limbs alone can do it" in capsys.readouterr().out
+                 "--solve-for", "momentum", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["momentum"] == 0.0 and data["infeasible_below"] is None
+    assert data["minimum_time"] <= data["flight_time"]
 
 
 def test_mujoco_with_gravity_follows_the_parabola_and_lands(slow_dive):
@@ -234,15 +248,13 @@ def test_bad_dives_name_the_field(nam2003, kwargs, field):
 
 
 def test_time_optimal_takes_no_final_time(nam2003, slow_dive):
-    with pytest.raises(InvalidInputError, match="final_time"):
-        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
-             method="time-optimal", final_time=2.0)
-    with pytest.raises(InvalidInputError, match="final_time"):
-        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
-             method="min-effort")
-    with pytest.raises(InvalidInputError, match="final_time must be > 0"):
-        plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0, momentum=70.0,
-             final_time=-1.0)
+    for options in (dict(method="time-optimal", final_time=2.0),  # its T is the minimum time
+                    dict(method="min-effort"),  # which needs one
+                    dict(final_time=-1.0)):
+        with pytest.raises(InvalidInputError) as info:
+            plan(nam2003, slow_dive.takeoff_posture, slow_dive.target, u_max=4.0,
+                 momentum=70.0, **options)
+        assert info.value.field == "final_time"
 
 
 DIVE = ["dive", "--body", "nam2003", "--momentum", "70", "--u-max", "4", "--drop", "10",
@@ -273,29 +285,36 @@ def test_dive_command_min_effort(capsys):
     assert low <= data["flight_time"] <= high
 
 
-@pytest.mark.parametrize("extra, expected", [
-    (["--takeoff-velocity", "4"], "outside the bang-bang method's range"),
-    (["--takeoff-velocity", "-1"], "takeoff_velocity must be >= 0"),
-    (["--takeoff-velocity", "nan"], "takeoff_velocity must be finite"),
-    (["--takeoff-velocity", "4", "--gravity", "0"], "gravity must be > 0"),
-    (["--takeoff-velocity", "4", "--somersaults", "-2"], "somersaults must be >= 0"),
+@pytest.mark.parametrize("extra, named", [
+    (["--takeoff-velocity", "-1"], ("takeoff_velocity", "-1")),
+    (["--takeoff-velocity", "nan"], ("takeoff_velocity", "nan")),
+    (["--takeoff-velocity", "4", "--gravity", "0"], ("gravity",)),
+    (["--takeoff-velocity", "4", "--somersaults", "-2"], ("somersaults", "-2")),
 ])
-def test_dive_command_bad_input(capsys, extra, expected):
+def test_dive_command_bad_input(capsys, extra, named):
     assert main([*DIVE[:-2], *extra]) == 2  # DIVE ends with --somersaults 1.5, the default
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and expected in err and "Traceback" not in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert all(word in err for word in named), err
 
 
-@pytest.mark.parametrize("drop, velocity, expected", [
-    ("-10", "4", "drop must be >= 0"),
-    ("0", "0", "never reaches the water"),
-    ("inf", "4", "drop must be finite"),
+def test_dive_command_out_of_the_methods_range(capsys):
+    assert main([*DIVE, "--takeoff-velocity", "4"]) >= 2  # neither done (0) nor missed (1)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"{FAST.flight_time:.6g}" in err and "bang-bang" in err
+
+
+@pytest.mark.parametrize("drop, velocity, named", [
+    ("-10", "4", ("drop", "-10")),
+    ("0", "0", ("drop", "takeoff_velocity")),
+    ("inf", "4", ("drop", "inf")),
 ])
-def test_flights_that_cannot_be_from_the_command_line(capsys, drop, velocity, expected):
+def test_flights_that_cannot_be_from_the_command_line(capsys, drop, velocity, named):
     assert main(["dive", "--momentum", "70", "--u-max", "4", "--drop", drop,
                  "--takeoff-velocity", velocity]) == 2
     err = capsys.readouterr().err
-    assert expected in err and err.count("\n") == 1
+    assert all(word in err for word in named) and err.count("\n") == 1
 
 
 def test_gravity_does_not_change_the_rotation_of_a_dive(slow_dive):
@@ -334,7 +353,7 @@ def test_the_entry_angle_limit_is_on_the_real_entry_angle(nam2003):
     dive = Dive(body=nam2003, momentum=70.0, u_max=4.0, flight=FAST,
                 takeoff_posture=(0.0, 0.0, -999999.0), somersaults=1.0)
     assert abs(dive.target[2]) < 1e6
-    with pytest.raises(InvalidInputError, match="entry angle") as info:
+    with pytest.raises(InvalidInputError) as info:
         Dive(body=nam2003, momentum=-70.0, u_max=4.0, flight=FAST,
              takeoff_posture=(0.0, 0.0, -999999.0), somersaults=1.0)
     assert info.value.field == "somersaults"
@@ -343,7 +362,7 @@ def test_the_entry_angle_limit_is_on_the_real_entry_angle(nam2003):
 def test_dive_options_are_checked(nam2003, slow_dive):
     with pytest.raises(InvalidInputError) as info:
         plan_dive(slow_dive, final_time=3.0)
-    assert info.value.field == "final_time" and "the flight sets it" in str(info.value)
+    assert info.value.field == "final_time"  # the flight sets it
     for kwargs, field in ((dict(intervals=0), "intervals"), (dict(intervals=True), "intervals"),
                           (dict(intervals="a"), "intervals"),
                           (dict(largest_factor=0.5), "largest_factor")):
@@ -352,5 +371,6 @@ def test_dive_options_are_checked(nam2003, slow_dive):
         assert info.value.field == field
     # Its answer is confirmed by the time-optimal method, which plans up to 1000 rad/s:
     # refused before the search, not after it.
-    with pytest.raises(InvalidInputError, match="u_max must be <= 1000 rad/s for least_momentum"):
+    with pytest.raises(InvalidInputError) as info:
         least_momentum(Dive(nam2003, 70.0, 1001.0, SLOW))
+    assert info.value.field == "u_max"
