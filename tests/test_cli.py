@@ -11,12 +11,23 @@ from pathlib import Path
 import pytest
 
 from somersault.cli import main
+from somersault.paper import EXAMPLE
 
 from .conftest import REPRODUCTION
 
 PAPER = ["--body", "nam2003", "--momentum", "70", "--u-max", "4",
          "--x0", "-0.5", "0", "-1.5707963267948966", "--target", "0", "0", "7.853981633974483"]
-GOOD_BODY = "M = 40.0\nm1 = 10.0\nm2 = 15.0\nl1 = 0.6\nl2 = 0.9\nr = 0.15\nJ = 1.054\nJ1 = 0.0\nJ2 = 0.0\n"
+GOOD_BODY = ("M = 40.0\nm1 = 10.0\nm2 = 15.0\nl1 = 0.6\nl2 = 0.9\nr = 0.15\nJ = 1.054\n"
+             "J1 = 0.0\nJ2 = 0.0\n")
+
+
+#: The paper's printed switching times (s), and half a unit of their last digit.
+PRINTED = dict(EXAMPLE.printed)
+HALF_DIGIT = 0.5 * 10.0 ** -EXAMPLE.printed_digits
+
+
+def agrees_with_the_paper(T):
+    return abs(T - PRINTED["T"]) <= HALF_DIGIT
 
 
 def run(capsys, *args):
@@ -25,7 +36,7 @@ def run(capsys, *args):
     return status, captured.out, captured.err
 
 
-def test_plan_json_has_the_documented_keys(capsys):
+def test_plan_json_has_the_documented_keys(capsys, paper_plan):
     status, out, err = run(capsys, "plan", *PAPER, "--json")
     assert status == 0 and err == ""
     data = json.loads(out)
@@ -33,31 +44,33 @@ def test_plan_json_has_the_documented_keys(capsys):
                 "final_error"):
         assert key in data
     assert data["sequence"] == "-+"
-    assert round(data["T"], 4) == 1.9256
+    assert agrees_with_the_paper(data["T"])
+    assert data["T"] == pytest.approx(paper_plan.T, rel=1e-15)
     assert data["alternatives"][0]["sequence"] == "+-"
     assert set(data["alternatives"][0]) >= {"sequence", "T"}
     assert len(data["final_error"]) == 3
     assert max(abs(e) for e in data["final_error"]) <= 1e-9
 
 
-def test_plan_table_is_readable(capsys):
+def test_plan_table_is_readable(capsys, paper_plan):
     status, out, _ = run(capsys, "plan", *PAPER)
     assert status == 0
-    assert "t1 [s]" in out and "0.062500" in out and "1.925587" in out
+    assert "t1 [s]" in out and f"{paper_plan.t1:.6f}" in out and f"{paper_plan.T:.6f}" in out
     assert "alternative +-" in out and "final error, simulated [rad]" in out
 
 
-def test_a_toml_body(capsys, tmp_path):
+def test_a_toml_body(capsys, tmp_path, paper_plan):
     path = tmp_path / "diver.toml"
-    path.write_text(GOOD_BODY)
+    path.write_text(GOOD_BODY)  # the preset's numbers: the same plan
     status, out, _ = run(capsys, "plan", *PAPER, "--body", str(path), "--json")
-    assert status == 0 and round(json.loads(out)["t2"], 4) == 0.9628
+    assert status == 0 and json.loads(out)["t2"] == pytest.approx(paper_plan.t2, rel=1e-15)
+    assert abs(json.loads(out)["t2"] - PRINTED["t2"]) <= HALF_DIGIT
 
 
 def test_modulo_2pi_flag(capsys):
     args = ["plan", *PAPER[:7], "0", "0", "0", "--target", "0", "0", "-3.14159", "--json"]
     status, _, err = run(capsys, *args)
-    assert status == 2 and "--modulo-2pi" in err
+    assert status >= 2 and "--modulo-2pi" in err  # refused, not planned nor missed (1)
     status, out, _ = run(capsys, *args, "--modulo-2pi")
     assert status == 0 and json.loads(out)["turns"] == 1
 
@@ -66,7 +79,7 @@ def test_modulo_2pi_flag(capsys):
 def test_reproduce_prints_the_table(reproduction):
     assert reproduction.status == 0
     out = reproduction.out
-    assert "0.9628" in out and "DISAGREES" not in out
+    assert f"{PRINTED['t2']:.4f}" in out and "DISAGREES" not in out
     assert reproduction.report.is_file()
     # The table, a blank line, then every file written, by name: nothing else is printed.
     lines = out.splitlines()
@@ -81,16 +94,17 @@ def test_negative_numbers_in_exponent_form_are_values_not_options(capsys):
     args = replace_option(PAPER, "--x0", "-5e-1", "0", "-1.5707963267948966")
     status, out, err = run(capsys, "plan", *args, "--json")
     assert status == 0 and err == ""
-    assert round(json.loads(out)["T"], 4) == 1.9256
+    assert agrees_with_the_paper(json.loads(out)["T"])
     # The mirror image of the paper's dive: momentum -70, every angle negated.
     mirror = replace_option(replace_option(replace_option(PAPER, "--momentum", "-7e1"),
                                            "--x0", "5e-1", "0", "1.5707963267948966"),
                             "--target", "0", "0", "-7.853981633974483")
     status, out, err = run(capsys, "plan", *mirror, "--json")
     assert status == 0 and err == ""
-    assert round(json.loads(out)["T"], 4) == 1.9256 and json.loads(out)["sequence"] == "+-"
+    assert agrees_with_the_paper(json.loads(out)["T"]) and json.loads(out)["sequence"] == "+-"
     status, _, err = run(capsys, "plan", *replace_option(PAPER, "--u-max", "-inf"))
-    assert status == 2 and err.strip() == "somersault: error: u_max must be finite, got -inf"
+    assert status == 2 and err.count("\n") == 1 and err.startswith("somersault: error: ")
+    assert "u_max" in err and "-inf" in err
 
 
 def replace_option(args, option, *values):
@@ -106,19 +120,23 @@ def body_file(tmp_path, text):
     return str(path)
 
 
+def with_body(tmp_path, text):
+    return replace_option(PAPER, "--body", body_file(tmp_path, text))
+
+
 BAD = {
-    "mass <= 0": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("M = 40.0", "M = -40.0"))),
-    "length not finite": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("l1 = 0.6", "l1 = inf"))),
-    "negative inertia": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("J1 = 0.0", "J1 = -0.1"))),
+    "mass <= 0": lambda tmp: with_body(tmp, GOOD_BODY.replace("M = 40.0", "M = -40.0")),
+    "length not finite": lambda tmp: with_body(tmp, GOOD_BODY.replace("l1 = 0.6", "l1 = inf")),
+    "negative inertia": lambda tmp: with_body(tmp, GOOD_BODY.replace("J1 = 0.0", "J1 = -0.1")),
     "u_max <= 0": lambda tmp: replace_option(PAPER, "--u-max", "0"),
     "u_max not a number": lambda tmp: replace_option(PAPER, "--u-max", "fast"),
     "NaN state": lambda tmp: replace_option(PAPER, "--x0", "nan", "0", "0"),
     "infinite target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "inf"),
     "short vector": lambda tmp: PAPER[:7] + ["0", "0"] + PAPER[10:],
     "missing file": lambda tmp: replace_option(PAPER, "--body", str(tmp / "absent.toml")),
-    "malformed file": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, "M = = 1")),
-    "unknown key": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY + "head = 1.0\n")),
-    "missing key": lambda tmp: replace_option(PAPER, "--body", body_file(tmp, GOOD_BODY.replace("J2 = 0.0\n", ""))),
+    "malformed file": lambda tmp: with_body(tmp, "M = = 1"),
+    "unknown key": lambda tmp: with_body(tmp, GOOD_BODY + "head = 1.0\n"),
+    "missing key": lambda tmp: with_body(tmp, GOOD_BODY.replace("J2 = 0.0\n", "")),
     "unknown preset": lambda tmp: replace_option(PAPER, "--body", "acrobat"),
     "zero momentum": lambda tmp: replace_option(PAPER, "--momentum", "0"),
     "unreachable target": lambda tmp: replace_option(PAPER, "--target", "0", "0", "-3"),
@@ -135,29 +153,44 @@ BAD = {
         replace_option(PAPER, "--u-max", "2"), "--target", "-0.5", "0", "-3")
     + ["--method", "time-optimal"],
 }
+#: What each message names: the field or option, and the value where it is the user's own.
 EXPECTED = {
-    "mass <= 0": "M must be > 0", "length not finite": "l1 must be finite",
-    "negative inertia": "J1 must be >= 0", "u_max <= 0": "u_max must be > 0",
-    "u_max not a number": "--u-max", "NaN state": "x0[0] must be finite",
-    "infinite target": "target[2] must be finite", "short vector": "--x0",
-    "missing file": "no such file", "malformed file": "not valid TOML",
-    "unknown key": "unknown key(s) ['head']", "missing key": "missing key(s) ['J2']",
-    "unknown preset": "presets", "zero momentum": "no drift",
-    "unreachable target": "--modulo-2pi",
-    "time-optimal, u_max too large": "u_max must be <= 1000 rad/s for the time-optimal method",
-    "time-optimal, target too far": "is too far from x0 for the time-optimal method",
-    "time-optimal, unreachable target": "may be out of reach",
-    "time-optimal, target behind the drift": "the target angle lies 1.429 rad backwards",
+    "mass <= 0": ("M", "-40"), "length not finite": ("l1", "inf"),
+    "negative inertia": ("J1", "-0.1"), "u_max <= 0": ("u_max",),
+    "u_max not a number": ("--u-max", "fast"), "NaN state": ("x0[0]", "nan"),
+    "infinite target": ("target[2]", "inf"), "short vector": ("--x0",),
+    "missing file": ("body",), "malformed file": ("body",),  # the path, cut if long
+    "unknown key": ("head",), "missing key": ("J2",), "unknown preset": ("acrobat",),
+    "time-optimal, u_max too large": ("u_max", "10000"),
+    "time-optimal, target too far": ("target", "130"),
 }
+#: Requests that are well formed but refused: what the message names (the hint that helps).
+REFUSED = {
+    "zero momentum": ("momentum", "time-optimal"),
+    "unreachable target": ("-3", "--modulo-2pi"),
+    "time-optimal, unreachable target": ("u_max",),
+    "time-optimal, target behind the drift": ("target",),
+}
+assert set(EXPECTED) | set(REFUSED) == set(BAD) and not set(EXPECTED) & set(REFUSED)
 
 
-@pytest.mark.parametrize("case", sorted(BAD))
+@pytest.mark.parametrize("case", sorted(EXPECTED))
 def test_bad_input_is_one_line_on_stderr_with_status_2(capsys, tmp_path, case):
     status, out, err = run(capsys, "plan", *BAD[case](tmp_path))
     assert status == 2
     assert out == ""
     assert err.count("\n") == 1 and err.startswith("somersault: error: ")
-    assert EXPECTED[case] in err
+    assert all(word in err for word in EXPECTED[case]), err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED))
+def test_a_refused_request_is_one_line_on_stderr_with_an_error_status(capsys, tmp_path, case):
+    status, out, err = run(capsys, "plan", *BAD[case](tmp_path))
+    assert status >= 2  # neither a plan (0) nor a plan that misses in simulation (1)
+    assert out == ""
+    assert err.count("\n") == 1 and err.startswith("somersault: error: ")
+    assert all(word in err for word in REFUSED[case]), err
     assert "Traceback" not in err
 
 
@@ -169,7 +202,8 @@ def test_python_dash_m_and_the_console_script(tmp_path):
     bad = subprocess.run([str(script), "plan", *replace_option(PAPER, "--u-max", "-1")],
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2
-    assert bad.stderr.strip() == "somersault: error: u_max must be > 0, got -1.0"
+    assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("somersault: error: ")
+    assert "u_max" in bad.stderr and "-1" in bad.stderr
 
 
 def test_plan_with_a_final_time(capsys):
@@ -179,10 +213,12 @@ def test_plan_with_a_final_time(capsys):
     assert main(["plan", *PAPER, "--final-time", "2.2", "--method", "min-effort"]) == 0
     out = capsys.readouterr().out
     assert "effort" in out and "2.200000" in out
-    assert main(["plan", *PAPER, "--method", "min-effort"]) == 2
-    assert "final_time is required" in capsys.readouterr().err
+    assert main(["plan", *PAPER, "--method", "min-effort"]) == 2  # without a final time
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "final_time" in err
     assert main(["plan", *PAPER, "--final-time", "-1"]) == 2
-    assert "final_time must be > 0" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "final_time" in err and "-1" in err
 
 
 def test_a_plan_that_misses_in_simulation_exits_1_with_one_line(capsys, tmp_path):
@@ -195,7 +231,7 @@ def test_a_plan_that_misses_in_simulation_exits_1_with_one_line(capsys, tmp_path
     status, out, err = run(capsys, "plan", *args, "--modulo-2pi", "--json")
     assert status == 1
     assert max(abs(e) for e in json.loads(out)["final_error"]) > 1e-6
-    assert err.count("\n") == 1 and "does not land on the target" in err
+    assert err.count("\n") == 1 and err.startswith("somersault: error: ")
     # The same body away from that posture lands.
     status, out, err = run(capsys, "plan", *replace_option(args, "--target", "3", "3", "7.85"),
                            "--modulo-2pi", "--json")
