@@ -12,11 +12,18 @@ Appendix I) makes the body angle a function of the shape and its rates:
 This is eq. (2) with the factor m0 on J1 and J2 that the paper drops
 (docs/paper-notes.md §2). Every function broadcasts over leading axes: ``x``
 has shape ``(..., 3)``, ``u`` shape ``(..., 2)``, angles any common shape.
+
+Eq. (2) is written once: :func:`momentum_map_coefficients` turns a body and
+P0 into 13 numbers, and :func:`gammas` evaluates γ1, γ2, γ3 from them with
+any array backend ``xp`` (:mod:`math` for plain floats, NumPy, or CasADi,
+whose planners build the same formula symbolically). The quadrature, the
+simulation and every planner go through these two functions.
 """
 
 from __future__ import annotations
 
 import math
+from types import ModuleType
 from typing import Callable
 
 import numpy as np
@@ -26,8 +33,9 @@ from ._namespace import public_dir
 from .body import Body
 
 __all__ = [
-    "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map", "body_rate", "rhs",
-    "point_rhs", "momentum_from_rates", "inertia_bounds", "reaction_bound",
+    "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map_coefficients", "gammas",
+    "momentum_map", "body_rate", "rhs", "point_rhs", "momentum_from_rates", "inertia_bounds",
+    "reaction_bound",
 ]
 
 
@@ -71,6 +79,62 @@ def inertia_terms(body: Body, psi1: ArrayLike, psi2: ArrayLike):
     return terms[..., 0], terms[..., 1], terms[..., 2]
 
 
+def momentum_map_coefficients(body: Body, momentum: float) -> tuple[float, ...]:
+    """The 13 numbers of eq. (2) for this body and momentum.
+
+    ``γ1 = q12 / D``, ``γ2 = N2 / D``, ``γ3 = N3 / D`` with ``D = m0 Ja + a``,
+    ``N2 = m0 J1 + b``, ``N3 = m0 J2 + c`` (the m0 correction of
+    docs/paper-notes.md §2), each linear in the basis
+    (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) of :func:`trig_basis`, and
+    ``q12 = m0 P0``.
+
+    Parameters
+    ----------
+    body : Body
+    momentum : float
+        P0 about the system's CG (kg·m²/s).
+
+    Returns
+    -------
+    tuple of 13 float
+        q0..q3 the coefficients of D, q4..q7 of N2, q8..q11 of N3 over the
+        basis (kg²·m²), and q12 = m0 P0 (kg²·m²/s). Plain floats: the
+        quadrature reads them on every call of the two-switch planner.
+    """
+    k = body.coefficients
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = k.matrix.tolist()
+    m0 = k.m0
+    return (m0 * k.Ja + a0, a1, a2, a3, m0 * body.J1 + b0, b1, b2, b3,
+            m0 * body.J2 + c0, c1, c2, c3, m0 * momentum)
+
+
+def gammas(q, psi1, psi2, xp: ModuleType = np):
+    """γ1, γ2, γ3 of eq. (2) at the joint angles ``psi1``, ``psi2`` (rad).
+
+    Parameters
+    ----------
+    q : sequence of 13 numbers or symbols
+        As from :func:`momentum_map_coefficients` (or CasADi symbols standing
+        for them).
+    psi1, psi2 : float, ndarray or CasADi expression
+        Joint angles (rad), broadcast together.
+    xp : module
+        Provides ``cos``: :mod:`math` for floats, :mod:`numpy` for arrays,
+        the ``casadi`` module for symbols.
+
+    Returns
+    -------
+    gamma1, gamma2, gamma3
+        Of the backend's type: the drift rate (rad/s) and the reactions to
+        ψ̇1 and ψ̇2 (dimensionless).
+    """
+    cos1, cos2, cos12 = xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2)
+    denominator = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
+    return (q[12] / denominator,
+            (q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12) / denominator,
+            (q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12) / denominator)
+
+
 def momentum_map(body: Body, psi1: ArrayLike, psi2: ArrayLike, momentum: float):
     """The coefficients γ1, γ2, γ3 of eq. (2), with the m0 correction (docs/paper-notes.md §2).
 
@@ -90,13 +154,8 @@ def momentum_map(body: Body, psi1: ArrayLike, psi2: ArrayLike, momentum: float):
         Reaction of the body angle to ψ̇1 and ψ̇2, ``(m0 Ji + b|c) / (m0 Ja + a)``
         (dimensionless).
     """
-    k = body.coefficients
-    a, b, c = inertia_terms(body, psi1, psi2)
-    denominator = k.m0 * k.Ja + a
-    gamma1 = (k.m0 * momentum) / denominator
-    gamma2 = (k.m0 * body.J1 + b) / denominator
-    gamma3 = (k.m0 * body.J2 + c) / denominator
-    return gamma1, gamma2, gamma3
+    return gammas(momentum_map_coefficients(body, momentum), np.asarray(psi1, dtype=float),
+                  np.asarray(psi2, dtype=float), np)
 
 
 def body_rate(body: Body, x: ArrayLike, u: ArrayLike, momentum: float) -> NDArray:
@@ -135,22 +194,16 @@ def rhs(body: Body, x: ArrayLike, u: ArrayLike, momentum: float) -> NDArray:
 def point_rhs(body: Body, momentum: float) -> Callable[[NDArray, NDArray], NDArray]:
     """Eq. (3) for one state at a time, as an integrator calls it: ``f(x, u) -> ẋ``.
 
-    The same formula as :func:`rhs` on plain floats (no broadcasting), about
-    ten times faster for a single state of shape (3,) and input of shape (2,).
+    The same formula as :func:`rhs` on plain floats (:func:`gammas` with
+    :mod:`math`, no broadcasting), about ten times faster for a single state
+    of shape (3,) and input of shape (2,).
     """
-    k = body.coefficients
-    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = k.matrix.tolist()
-    drift, own1, own2, base = k.m0 * momentum, k.m0 * body.J1, k.m0 * body.J2, k.m0 * k.Ja
-    cos = math.cos
+    q = momentum_map_coefficients(body, momentum)
 
     def f(x: NDArray, u: NDArray) -> NDArray:
-        psi1, psi2 = float(x[0]), float(x[1])
         u1, u2 = float(u[0]), float(u[1])
-        cos1, cos2, cos12 = cos(psi1), cos(psi2), cos(psi1 - psi2)
-        denominator = base + a0 + a1 * cos1 + a2 * cos2 + a3 * cos12
-        reaction = ((own1 + b0 + b1 * cos1 + b2 * cos2 + b3 * cos12) * u1
-                    + (own2 + c0 + c1 * cos1 + c2 * cos2 + c3 * cos12) * u2)
-        return np.array((u1, u2, (drift + reaction) / denominator))
+        gamma1, gamma2, gamma3 = gammas(q, float(x[0]), float(x[1]), math)
+        return np.array((u1, u2, gamma1 + gamma2 * u1 + gamma3 * u2))
 
     return f
 
@@ -208,10 +261,10 @@ def reaction_bound(body: Body) -> float:
     per body as :attr:`Body.reaction_bound`.
     """
     from scipy.optimize import minimize  # noqa: PLC0415  (imported when used)
-    k = body.coefficients
+    q = momentum_map_coefficients(body, 0.0)
     grid = np.linspace(-np.pi, np.pi, 120, endpoint=False)
     psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
-    _, gamma2, gamma3 = momentum_map(body, psi1, psi2, 0.0)
+    _, gamma2, gamma3 = gammas(q, psi1, psi2, np)
     values = np.abs(gamma2) + np.abs(gamma3)
     # Local maxima of the periodic grid: no larger value among the 8 neighbours.
     peak = np.ones(values.shape, dtype=bool)
@@ -221,15 +274,10 @@ def reaction_bound(body: Body) -> float:
                 peak &= values >= np.roll(values, (shift1, shift2), axis=(0, 1))
     peaks = np.flatnonzero(peak)
     peaks = peaks[np.argsort(values.flat[peaks])[-8:]]
-    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = k.matrix.tolist()
-    base, offset2, offset3 = k.m0 * k.Ja, k.m0 * body.J1, k.m0 * body.J2
 
     def negative_reaction(psi: NDArray) -> float:  # on plain floats: ~100 calls a peak
-        cos1, cos2 = math.cos(float(psi[0])), math.cos(float(psi[1]))
-        cos12 = math.cos(float(psi[0]) - float(psi[1]))
-        denominator = base + a0 + a1 * cos1 + a2 * cos2 + a3 * cos12
-        return -(abs(offset2 + b0 + b1 * cos1 + b2 * cos2 + b3 * cos12)
-                 + abs(offset3 + c0 + c1 * cos1 + c2 * cos2 + c3 * cos12)) / denominator
+        _, gamma2, gamma3 = gammas(q, float(psi[0]), float(psi[1]), math)
+        return -(abs(gamma2) + abs(gamma3))
 
     best = float(values.max())
     for index in peaks:

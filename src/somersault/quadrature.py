@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._namespace import public_dir
 from .body import Body
+from .dynamics import momentum_map_coefficients
 
 __all__ = ["ORDER", "panel_width", "panel_count", "composite_rule", "body_rotation", "shape_period",
            "less_turns", "TWO_PI_PARTS", "CACHED_PANELS", "CHUNK_NODES"]
@@ -141,20 +142,18 @@ def _rotation(body: Body, psi_start, u, momentum: float, duration: NDArray,
     # The angles less their turns: at 1e5 rad the nodes' angles start + rate·t
     # would be rounded to 1e-11 rad, which a motion of many turns adds up.
     psi1, psi2 = (float(angle) for angle in less_turns(psi_start))
-    # θ̇ = (m0 P0 + (m0 J1 + b) u1 + (m0 J2 + c) u2) / (m0 Ja + a), eq. (2) with
-    # the factor m0 of docs/paper-notes.md §2, with a, b, c read off the rows of
-    # dynamics.inertia_matrix:
-    # numerator and denominator are linear in (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)).
-    # The basis angles move linearly in time, so every basis function is
+    # θ̇ = γ1 + γ2 u1 + γ3 u2 = (q12 + N2 u1 + N3 u2) / D, eq. (2) with the
+    # numbers of dynamics.momentum_map_coefficients: numerator and denominator
+    # are linear in the basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)). The basis
+    # angles move linearly in time, so every basis function is
     # cos(start + rate·t) (the constant 1 is cos(0 + 0·t)); one matrix product
     # gives all angles at all nodes. Few, large NumPy calls: on the planner's
     # hot path the per-call overhead, not the 20 nodes, is what costs.
-    k = body.coefficients
-    (a0, a1, a2, a3), (b0, b1, _, b3), (c0, _, c2, c3) = k.matrix.tolist()
+    d0, d1, d2, d3, b0, b1, b2, b3, c0, c1, c2, c3, drift = momentum_map_coefficients(
+        body, momentum)
     basis_weights = np.array((
-        (k.m0 * k.Ja + a0, a1, a2, a3),
-        (k.m0 * (momentum + body.J1 * u1 + body.J2 * u2) + u1 * b0 + u2 * c0,
-         u1 * b1, u2 * c2, u1 * b3 + u2 * c3),
+        (d0, d1, d2, d3),
+        (drift + u1 * b0 + u2 * c0, u1 * b1 + u2 * c1, u1 * b2 + u2 * c2, u1 * b3 + u2 * c3),
     ))
     if scalar:  # time runs over duration × nodes: fold the duration into the rates
         d = float(duration)
