@@ -284,7 +284,7 @@ def test_a_sweep_beyond_what_doubles_resolve_is_refused(nam2003):
     assert simulate(nam2003, X0, landed, momentum=50.0).max_final_error <= 1e-7
     with pytest.raises(UnreachableTargetError, match="2.40206e\\+06 rad away from the target"):
         plan(nam2003, X0, TARGET, u_max=1e6, momentum=30.0)
-    assert math.isnan(two_switch_time(nam2003, X0, TARGET, speed=1e6, momentum=30.0))
+    assert math.isnan(two_switch_time(nam2003, X0, TARGET, u_max=1e6, momentum=30.0))
 
 
 def test_a_whole_turn_shift_beyond_the_accepted_angles_is_refused():

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from somersault.cli import main
+from somersault.cli import EXIT_FAILED, EXIT_UNREACHABLE, main
 from somersault.paper import EXAMPLE
 
 from .conftest import REPRODUCTION
@@ -70,7 +70,7 @@ def test_a_toml_body(capsys, tmp_path, paper_plan):
 def test_modulo_2pi_flag(capsys):
     args = ["plan", *PAPER[:7], "0", "0", "0", "--target", "0", "0", "-3.14159", "--json"]
     status, _, err = run(capsys, *args)
-    assert status >= 2 and "--modulo-2pi" in err  # refused, not planned nor missed (1)
+    assert status == EXIT_UNREACHABLE and "--modulo-2pi" in err
     status, out, _ = run(capsys, *args, "--modulo-2pi")
     assert status == 0 and json.loads(out)["turns"] == 1
 
@@ -171,6 +171,12 @@ REFUSED = {
     "time-optimal, unreachable target": ("u_max",),
     "time-optimal, target behind the drift": ("target",),
 }
+#: Their exit statuses: out of reach (proved), or the optimiser found no motion.
+REFUSED_STATUS = {
+    "zero momentum": EXIT_UNREACHABLE, "unreachable target": EXIT_UNREACHABLE,
+    "time-optimal, unreachable target": EXIT_FAILED,
+    "time-optimal, target behind the drift": EXIT_UNREACHABLE,
+}
 assert set(EXPECTED) | set(REFUSED) == set(BAD) and not set(EXPECTED) & set(REFUSED)
 
 
@@ -187,7 +193,7 @@ def test_bad_input_is_one_line_on_stderr_with_status_2(capsys, tmp_path, case):
 @pytest.mark.parametrize("case", sorted(REFUSED))
 def test_a_refused_request_is_one_line_on_stderr_with_an_error_status(capsys, tmp_path, case):
     status, out, err = run(capsys, "plan", *BAD[case](tmp_path))
-    assert status >= 2  # neither a plan (0) nor a plan that misses in simulation (1)
+    assert status == REFUSED_STATUS[case]
     assert out == ""
     assert err.count("\n") == 1 and err.startswith("somersault: error: ")
     assert all(word in err for word in REFUSED[case]), err

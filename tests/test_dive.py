@@ -12,7 +12,7 @@ from scipy.optimize import brentq
 
 import somersault
 from somersault import InvalidInputError, plan, simulate
-from somersault.cli import main
+from somersault.cli import EXIT_UNREACHABLE, main
 from somersault.dive import (
     Dive,
     DiveError,
@@ -69,12 +69,12 @@ def test_the_lowest_of_several_landing_speeds_is_taken(nam2003):
     """T(u) is not monotone: at T_f = 2.0 s three speeds up to 12 rad/s land; take the lowest."""
     x0, target = (-0.5, 0.0, -0.5 * math.pi), (0.0, 0.0, 2.5 * math.pi)
     speeds = np.linspace(0.05, 12.0, 2400)
-    miss = np.array([two_switch_time(nam2003, x0, target, speed=u, momentum=70.0) - 2.0
+    miss = np.array([two_switch_time(nam2003, x0, target, u_max=u, momentum=70.0) - 2.0
                      for u in speeds])
     finite = np.isfinite(miss[:-1]) & np.isfinite(miss[1:])
     crossings = np.flatnonzero(finite & (np.sign(miss[:-1]) != np.sign(miss[1:])))
     assert len(crossings) >= 2  # the dense scan finds several
-    lowest = brentq(lambda u: two_switch_time(nam2003, x0, target, speed=u, momentum=70.0) - 2.0,
+    lowest = brentq(lambda u: two_switch_time(nam2003, x0, target, u_max=u, momentum=70.0) - 2.0,
                     speeds[crossings[0]], speeds[crossings[0] + 1], xtol=1e-14)
     chosen = speed_for_final_time(nam2003, x0, target, u_max=12.0, momentum=70.0,
                                   final_time=2.0)
@@ -299,7 +299,7 @@ def test_dive_command_bad_input(capsys, extra, named):
 
 
 def test_dive_command_out_of_the_methods_range(capsys):
-    assert main([*DIVE, "--takeoff-velocity", "4"]) >= 2  # neither done (0) nor missed (1)
+    assert main([*DIVE, "--takeoff-velocity", "4"]) == EXIT_UNREACHABLE
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"{FAST.flight_time:.6g}" in err and "bang-bang" in err
@@ -332,8 +332,8 @@ def test_the_range_reaches_up_to_where_the_target_goes_out_of_reach(nam2003):
 
     low, high = two_switch_range(nam2003, x0, target, u_max=4.0, momentum=70.0)
     edge = brentq(lambda u: 0.5 if math.isfinite(two_switch_time(
-        nam2003, x0, target, speed=u, momentum=70.0)) else -0.5, 0.1, 0.2, xtol=1e-13)
-    assert high == pytest.approx(two_switch_time(nam2003, x0, target, speed=edge + 1e-12,
+        nam2003, x0, target, u_max=u, momentum=70.0)) else -0.5, 0.1, 0.2, xtol=1e-13)
+    assert high == pytest.approx(two_switch_time(nam2003, x0, target, u_max=edge + 1e-12,
                                                  momentum=70.0), abs=1e-9)
     just_inside = plan(nam2003, x0, target, u_max=4.0, momentum=70.0, final_time=high - 1e-3)
     assert just_inside.T == pytest.approx(high - 1e-3, abs=1e-12)

@@ -24,7 +24,7 @@ from somersault.animation import (
     render_frames,
     write_animation,
 )
-from somersault.cli import main
+from somersault.cli import EXIT_FAILED, main
 from somersault.dive import Dive, Flight, plan_dive
 from somersault.errors import InvalidInputError
 from somersault.kinematics import segment_positions
@@ -625,7 +625,7 @@ def test_without_matplotlib_the_message_names_the_extra(tmp_path):
             "from somersault.cli import main; sys.exit(main(['reproduce', '--out', sys.argv[1]]))")
     result = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
                             text=True, check=False)
-    assert result.returncode == 2
+    assert result.returncode == EXIT_FAILED  # a missing extra
     assert result.stderr.count("\n") == 1 and "'figures' extra" in result.stderr
     assert "Traceback" not in result.stderr
 

@@ -14,7 +14,7 @@ import pytest
 
 import somersault
 from somersault import InvalidInputError, VerificationError, plan, verify
-from somersault.cli import main
+from somersault.cli import EXIT_FAILED, main
 from somersault.kinematics import segment_positions
 from somersault.paper import EXAMPLE
 from somersault.verification.mujoco_engine import (
@@ -223,7 +223,7 @@ def test_without_mujoco_the_message_names_the_extra():
             "'-1.5707963267948966', '--target', '0', '0', '7.853981633974483']))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=False)
-    assert result.returncode == 2
+    assert result.returncode == EXIT_FAILED  # a missing extra
     assert "'mujoco' extra" in result.stderr and result.stderr.count("\n") == 1
 
 

@@ -7,6 +7,7 @@ the planner's hot path; each error names the field and the value.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable, Mapping, Set
 from pathlib import Path
 
@@ -27,28 +28,21 @@ __all__ = ["ANGLE_LIMIT", "real_number", "finite_scalar", "positive_scalar", "fi
 ANGLE_LIMIT = 1e6
 
 
-#: Types a number must not have: flags, and complex numbers (float() would
-#: drop their imaginary part, with only a warning for NumPy's).
-NOT_REAL_TYPES = frozenset({bool, np.bool_, complex, np.complex64, np.complex128, np.clongdouble})
-
-
 def real_number(value: object) -> float | None:
     """``value`` as a float, or None if it is not a real number.
 
-    Refused: ``True`` and ``False`` (also NumPy's; a flag passed where a
-    number belongs is a mistake, not the number 1 or 0), complex numbers,
-    and strings and bytes (``float('4')`` would read them: text is parsed
-    where it is read, the command line or a body file, not here). An integer
-    too large for a double is read as ±inf.
+    A real number is what :class:`numbers.Real` holds (Python's and NumPy's
+    integers and floats), less ``True`` and ``False``: a flag passed where a
+    number belongs is a mistake. Text is parsed where it is read (the
+    command line, a body file), not here. An integer too large for a double
+    is read as ±inf.
     """
-    if type(value) in NOT_REAL_TYPES or isinstance(value, (str, bytes, bytearray)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return None
     try:
-        return float(value)  # type: ignore[arg-type]
+        return float(value)
     except OverflowError:  # an integer beyond the largest double: infinite as a float
-        return math.inf if value > 0 else -math.inf  # type: ignore[operator]
-    except (TypeError, ValueError):
-        return None
+        return math.inf if value > 0 else -math.inf
 
 
 def finite_scalar(field: str, value: object) -> float:
@@ -133,7 +127,7 @@ def finite_vector(field: str, value: object, length: int) -> tuple[float, ...]:
 
 def integer_option(field: str, value: object, minimum: int, maximum: int | None = None) -> int:
     """Return ``value`` as an int in ``[minimum, maximum]``, or raise (bools refused)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise InvalidInputError(field, value, "must be an integer")
     if value < minimum or (maximum is not None and value > maximum):
         bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"

@@ -43,7 +43,7 @@ from .errors import (
     SomersaultError,
     UnreachableTargetError,
 )
-from .planners import plan
+from .planners import Plan, plan
 from .planners.bang_bang import LONGEST_PLAN, two_switch_range
 from .simulation import simulate
 
@@ -221,16 +221,22 @@ class Dive:
 
 
 @dataclass(frozen=True)
-class DivePlan:
-    """A planned dive.
+class DivePlan(Plan):
+    """A planned dive: a :class:`~somersault.Plan` from the takeoff posture to the entry.
 
     Attributes
     ----------
-    dive : Dive
-    plan
-        The motion (a :class:`~somersault.Plan` at reduced speed, or a
-        :class:`~somersault.planners.min_effort.MinEffortPlan`); its T is the
+    body, x0, target, momentum, T
+        The dive's body, takeoff posture, entry target and momentum; T is the
         flight time.
+    u_max : float
+        The dive's joint speed bound (rad/s); the motion's own, lower for a
+        two-switch plan at reduced speed, is ``plan.u_max``.
+    dive : Dive
+    plan : Plan
+        The motion (a two-switch plan at reduced speed, or a
+        :class:`~somersault.planners.min_effort.MinEffortPlan`); its T is the
+        flight time. ``method``, ``arcs``, ``u(t)`` and ``x(t)`` are its.
     peak_joint_speed : float
         Largest |ψ̇i| of the motion (rad/s).
     final_error : ndarray, shape (3,)
@@ -238,23 +244,37 @@ class DivePlan:
     """
 
     dive: Dive
-    plan: object
+    plan: Plan
     peak_joint_speed: float
     final_error: NDArray = field(repr=False)
 
     @property
-    def method(self) -> str:
+    def method(self) -> str:  # the motion's method
         return self.plan.method
 
-    def summary(self) -> dict:
-        """Plain values for JSON."""
-        return {"flight_time": self.dive.flight_time, "T": self.plan.T, "method": self.method,
-                "peak_joint_speed": self.peak_joint_speed,
+    @property
+    def arcs(self):
+        return self.plan.arcs
+
+    def u(self, t):
+        return self.plan.u(t)
+
+    def x(self, t):
+        return self.plan.x(t)
+
+    def _details(self) -> dict:
+        return {"flight_time": self.dive.flight_time, "peak_joint_speed": self.peak_joint_speed,
                 "final_error": [float(e) for e in self.final_error],
-                "target": list(self.dive.target), "momentum": self.dive.momentum,
-                "u_max": self.dive.u_max, "somersaults": self.dive.somersaults,
+                "somersaults": self.dive.somersaults,
                 "takeoff_velocity": self.dive.flight.takeoff_velocity,
-                "drop": self.dive.flight.drop, "gravity": self.dive.flight.gravity}
+                "drop": self.dive.flight.drop, "gravity": self.dive.flight.gravity,
+                "motion": {key: value for key, value in self.plan.summary().items()
+                           if key not in ("x0", "target", "momentum", "arcs")}}
+
+    def _rows(self) -> list[tuple[str, str]]:
+        return [("flight time [s]", f"{self.dive.flight_time:.6f}"),
+                ("peak joint speed [rad/s]", f"{self.peak_joint_speed:.6f}"),
+                *self.plan._rows()]
 
 
 def _peak_speed(motion) -> float:
@@ -296,7 +316,9 @@ def plan_dive(dive: Dive, *, method: str = "bang-bang", **options) -> DivePlan:
         raise DiveError(_advice(dive, method, error)) from None
     result = simulate(dive.body, dive.takeoff_posture, motion, momentum=dive.momentum,
                       target=dive.target)
-    return DivePlan(dive=dive, plan=motion, peak_joint_speed=_peak_speed(motion),
+    return DivePlan(body=dive.body, x0=dive.takeoff_posture, target=motion.target,
+                    momentum=dive.momentum, u_max=dive.u_max, T=motion.T, dive=dive,
+                    plan=motion, peak_joint_speed=_peak_speed(motion),
                     final_error=result.final_error)
 
 

@@ -79,7 +79,7 @@ def compare_with_paper(example: PaperExample = EXAMPLE) -> tuple[Plan, Simulatio
         t1, t2, T against the paper, then the simulated final errors of q1, q2, q3.
     """
     the_plan = example.plan()
-    simulation = simulate(the_plan.body, example.x0, the_plan, momentum=example.momentum)
+    simulation = simulate(the_plan)
     half_digit = 0.5 * 10.0 ** -example.printed_digits
     rows = [Comparison(name, "s", value, getattr(the_plan, name), half_digit)
             for name, value in example.printed]

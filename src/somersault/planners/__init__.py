@@ -7,11 +7,9 @@ and dispatches.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .._namespace import public_dir
 from ..body import Body
-from .._validation import angle_vector, momentum_value, positive_scalar, rate_bound
+from .._validation import angle_vector, flag, momentum_value, positive_scalar, rate_bound
 from ..errors import InvalidInputError
 from ._registry import METHODS, check_options, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang"; the others register when used)
@@ -96,10 +94,9 @@ def plan(body: Body, x0, target, *, u_max: float, momentum: float,
         if final_time > LONGEST_PLAN:
             raise InvalidInputError("final_time", final_time, f"must be <= {LONGEST_PLAN:g} s")
         options["final_time"] = final_time
-    if not isinstance(modulo_2pi, (bool, np.bool_)):
-        raise InvalidInputError("modulo_2pi", modulo_2pi, "must be True or False")
+    modulo_2pi = flag("modulo_2pi", modulo_2pi)
     check_options(method, function, options)
     return function(body, x0, target, u_max=u_max, momentum=momentum,
-                    modulo_2pi=bool(modulo_2pi), **options)
+                    modulo_2pi=modulo_2pi, **options)
 
 __dir__ = public_dir(__all__)

@@ -352,11 +352,11 @@ def _two_switch(body: Body, x0, target, u_max: float, momentum: float, modulo_2p
     return t1, eta1, q3_t1, reduced, orders
 
 
-def two_switch_time(body: Body, x0, target, *, speed: float, momentum: float) -> float:
-    """T of the faster two-switch plan at joint speed ``speed`` (s); nan where none lands."""
+def two_switch_time(body: Body, x0, target, *, u_max: float, momentum: float) -> float:
+    """T of the faster two-switch plan at joint speed ``u_max`` (s); nan where none lands."""
     if momentum == 0.0:
         return math.nan
-    *_, reduced, orders = _two_switch(body, x0, target, speed, momentum, False)
+    *_, reduced, orders = _two_switch(body, x0, target, u_max, momentum, False)
     if not _has_drift(reduced):
         return math.nan
     T = min((o.T for o in orders if o.turns is not None), default=math.nan)
@@ -395,7 +395,7 @@ def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
     maximum (by bounded Brent minimisation between its neighbours).
     """
     from scipy.optimize import minimize_scalar  # noqa: PLC0415  (imported when used)
-    samples = [(f * u_max, two_switch_time(body, x0, target, speed=f * u_max, momentum=momentum))
+    samples = [(f * u_max, two_switch_time(body, x0, target, u_max=f * u_max, momentum=momentum))
                for f in SPEED_GRID.tolist()]
     if not extrema:
         return samples
@@ -410,11 +410,11 @@ def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
             middle = 0.5 * (inside + outside)
             if middle in (inside, outside):
                 break
-            if math.isfinite(two_switch_time(body, x0, target, speed=middle, momentum=momentum)):
+            if math.isfinite(two_switch_time(body, x0, target, u_max=middle, momentum=momentum)):
                 inside = middle
             else:
                 outside = middle
-        refined.append((inside, two_switch_time(body, x0, target, speed=inside,
+        refined.append((inside, two_switch_time(body, x0, target, u_max=inside,
                                                 momentum=momentum)))
     for i in range(1, len(samples) - 1):
         (a, Ta), (_, Tv), (b, Tb) = samples[i - 1], samples[i], samples[i + 1]
@@ -424,7 +424,7 @@ def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
             if sign * Tv <= sign * Ta and sign * Tv <= sign * Tb:
                 found = minimize_scalar(
                     lambda speed, sign=sign: sign * two_switch_time(body, x0, target,
-                                                                    speed=speed,
+                                                                    u_max=speed,
                                                                     momentum=momentum),
                     bounds=(a, b), method="bounded", options={"xatol": 1e-12 * b})
                 if math.isfinite(found.fun):
@@ -470,7 +470,7 @@ def speed_for_final_time(body: Body, x0, target, *, u_max: float, momentum: floa
     """
     from scipy.optimize import brentq  # noqa: PLC0415  (imported when used)
     def miss(speed: float) -> float:
-        return two_switch_time(body, x0, target, speed=speed, momentum=momentum) - final_time
+        return two_switch_time(body, x0, target, u_max=speed, momentum=momentum) - final_time
 
     slack = end_point_slack(0.0, final_time)
     for extrema in (False, True):

@@ -1,0 +1,246 @@
+"""Command line (the top layer): what each command does, over the public API.
+
+Each ``run_*`` function takes the parsed arguments and returns the exit
+status (see :mod:`somersault.cli.status`); errors propagate as
+:class:`~somersault.errors.SomersaultError` and are reported by
+:func:`somersault.cli.main`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .._namespace import public_dir
+from ..body import Body
+from ..errors import require
+from ..planners import plan
+from .parsing import Usage
+from .status import EXIT_MISSED, LANDING_RTOL, LANDING_TOLERANCE
+
+__all__ = ["COMMANDS"]
+
+def _make_plan(args: argparse.Namespace):
+    body = Body.from_spec(args.body)
+    return plan(body, args.x0, args.target, u_max=args.u_max, momentum=args.momentum,
+                modulo_2pi=args.modulo_2pi, method=args.method, final_time=args.final_time)
+
+
+def _print_table(rows: Sequence[tuple[str, str]]) -> None:
+    width = max(len(name) for name, _ in rows)
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+
+
+def _print_files(files: Sequence[Path], out: str) -> None:
+    print(f"wrote {len(files)} files to {Path(out).resolve()}:")
+    for path in files:
+        print(f"  {path.name}")
+
+
+def _warn(message: str) -> None:
+    print(f"somersault: warning: {message}", file=sys.stderr)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    the_plan = _make_plan(args)
+    simulation = the_plan.simulate()
+    summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
+    _warn_uncertified(the_plan)
+    if args.json:
+        print(json.dumps(summary))
+        return _landing_status(simulation)
+    rows = the_plan.rows()
+    if args.final_time is not None and the_plan.u_max < args.u_max:  # the two-switch plan
+        lowered = ("joint speed [rad/s]", f"{the_plan.u_max:.6f}   (lowered from u_max = "
+                                          f"{args.u_max:g} to meet the final time)")
+        labels = [name for name, _ in rows]
+        if lowered[0] in labels:
+            rows[labels.index(lowered[0])] = lowered
+        else:
+            rows.insert(2, lowered)
+    rows.append(("final error, simulated [rad]",
+                 " ".join(f"{e:.3e}" for e in simulation.final_error)))
+    _print_table(rows)
+    return _landing_status(simulation)
+
+
+def _warn_uncertified(the_plan) -> None:
+    check = getattr(the_plan, "pontryagin", None)
+    if check is not None and not check.holds:
+        _warn(f"the time-optimal motion lands, but Pontryagin's conditions do not hold to "
+              f"{check.tolerance:g} (sign {check.sign_violation:.1e}, switches "
+              f"{check.switch_residual:.1e}): it is not certified time-optimal")
+
+
+def _landing_status(simulation) -> int:
+    """0 if the independent simulation lands on the target, else 1 with one line on stderr."""
+    tolerance = max(LANDING_TOLERANCE, LANDING_RTOL * simulation.sweep)
+    if simulation.max_final_error <= tolerance:
+        return 0
+    print(f"somersault: error: the simulated final error {simulation.max_final_error:.3g} rad "
+          f"exceeds {tolerance:.3g} rad: the plan does not land on the target",
+          file=sys.stderr)
+    return EXIT_MISSED
+
+
+def _presentation(purpose: str):
+    """The presentation layer, imported only when a command draws something."""
+    for module in ("matplotlib", "PIL"):
+        require(module, "figures", purpose)
+    from .. import report  # noqa: PLC0415  (imported when used)
+
+    return report
+
+
+def _print_comparison(rows) -> None:
+    print("Nam & So (2003), section 5: paper vs computed (body J = 1.054 kg·m² is fitted, "
+          "docs/paper-notes.md §5)")
+    print(f"{'quantity':<12} {'paper':>10} {'computed':>22} {'difference':>12}")
+    for row in rows:
+        print(f"{row.quantity + ' [' + row.unit + ']':<12} {row.paper:>10.4f} "
+              f"{row.computed:>22.15g} {row.difference:>12.3e}"
+              f"{'' if row.agrees else '   DISAGREES'}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    report = _presentation("somersault reproduce")
+    result = report.reproduce(args.out, mp4=not args.no_mp4, dpi=args.dpi)
+    _print_comparison(result.rows)
+    print()
+    _print_files(result.files, args.out)
+    return 0 if result.agrees else EXIT_MISSED
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    report = _presentation("somersault plot")
+    the_plan = _make_plan(args)
+    _print_files(report.write_figures(the_plan, args.out, dpi=args.dpi), args.out)
+    return 0
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    report = _presentation("somersault animate")
+    the_plan = _make_plan(args)
+    _print_files(report.write_animation(the_plan, args.out, stem="animation",
+                                        mp4=not args.no_mp4), args.out)
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from ..verification import VerificationError, verify  # noqa: PLC0415  (imported when used)
+
+    the_plan = _make_plan(args)
+    settings = {"accurate": args.accurate, "gravity": args.gravity,
+                "takeoff_velocity": (args.horizontal_velocity or 0.0,
+                                     args.takeoff_velocity or 0.0)}
+    if args.timestep is not None:
+        settings["timestep"] = args.timestep
+    if args.stiffness is not None:
+        settings["stiffness"] = args.stiffness
+    try:
+        result = verify(the_plan.body, the_plan, engine=args.engine, **settings)
+    except VerificationError as error:
+        message = " ".join(str(error).split())
+        if args.json:
+            print(json.dumps({"engine": args.engine, "method": the_plan.method,
+                              "T": the_plan.T, "passed": False, "failure": message}))
+        else:
+            print(f"FAIL: {message}")
+        return EXIT_MISSED
+    tolerance = result.settings["model_tolerance"]
+    summary = {"method": the_plan.method, "T": the_plan.T, "passed": True, **result.summary()}
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    rows = [
+        ("engine", result.engine),
+        ("method", the_plan.method),
+        ("T [s]", f"{the_plan.T:.6f}"),
+        ("theta_error [rad]", f"{result.theta_error:.3e}   (engine theta(T) - target)"),
+        ("final_error [rad]", " ".join(f"{e:.3e}" for e in result.final_error)),
+        ("momentum_drift", f"{result.momentum_drift:.3e}   (largest relative change)"),
+        ("initial momentum [kg m^2/s]", f"{result.initial_momentum:.9g}"),
+        ("joint_tracking_error [rad]", f"{result.joint_tracking_error:.3e}"),
+        ("drive_lag [rad]", f"{result.drive_lag:.3e}   (eq. 2 along the engine's joints - plan)"),
+        ("model_discrepancy [rad]", f"{result.model_discrepancy:.3e}   "
+                                    "(engine - eq. 2, same joints)"),
+        ("simulated theta error [rad]", f"{result.simulated_theta_error:.3e}"),
+        ("steps, wall time", f"{result.steps}, {result.wall_time:.3f} s"),
+        ("settings", ", ".join(f"{k}={v}" for k, v in result.settings.items()
+                               if k in ("timestep", "stiffness", "damping_ratio", "gravity",
+                                        "takeoff_velocity", "integrator", "min_inertia"))),
+    ]
+    _print_table(rows)
+    print(f"PASS: {result.engine} follows eq. (2) along its own joint motion to "
+          f"{result.model_discrepancy:.1e} rad (tolerance {tolerance:.0e}); it ends "
+          f"{abs(result.theta_error):.1e} rad from the target angle, the drive's lag")
+    return 0
+
+
+def _cmd_dive(args: argparse.Namespace) -> int:
+    from .. import dive as dives  # noqa: PLC0415  (imported when used)
+
+    if args.solve_for is None and args.momentum is None:
+        raise Usage("the following arguments are required: --momentum")
+    if args.solve_for is not None and args.method is not None:
+        raise Usage("--method cannot be combined with --solve-for momentum: the least "
+                     "momentum is found with the time-optimal method's trials")
+    method = args.method or "bang-bang"
+    flight_options = {} if args.horizontal_velocity is None else {
+        "horizontal_velocity": args.horizontal_velocity}
+    flight = dives.Flight(takeoff_velocity=args.takeoff_velocity, drop=args.drop,
+                          gravity=args.gravity, **flight_options)
+    momentum = 0.0 if args.momentum is None else args.momentum
+    the_dive = dives.Dive(Body.from_spec(args.body), momentum, args.u_max, flight,
+                          takeoff_posture=tuple(args.takeoff_posture),
+                          entry_joints=tuple(args.entry_joints), somersaults=args.somersaults)
+    if args.solve_for == "momentum":
+        solution = dives.least_momentum(the_dive)
+        summary = {"flight_time": the_dive.flight_time, "momentum": solution.momentum,
+                   "minimum_time": solution.minimum_time, "margin": solution.margin,
+                   "infeasible_below": solution.infeasible_below,
+                   "iterations": solution.iterations}
+        if args.json:
+            print(json.dumps(summary))
+        else:
+            _print_table([
+                ("flight time [s]", f"{the_dive.flight_time:.6f}"),
+                ("least momentum [kg m^2/s]", f"{solution.momentum:.6g}" + (
+                    "   (the limbs alone can do it)" if solution.infeasible_below is None
+                    else f"   (not possible at {solution.infeasible_below:.6g})")),
+                ("minimum time there [s]", f"{solution.minimum_time:.6f}"),
+                ("margin [s]", f"{solution.margin:.3e}"),
+            ])
+        return 0
+    planned = dives.plan_dive(the_dive, method=method)
+    low, high = dives.feasible_range(the_dive, method)
+    summary = {**planned.summary(), "feasible_range": [low, high]}
+    files = []
+    if args.out is not None:
+        report = _presentation("somersault dive --out")
+        files = report.write_animation(planned.plan, args.out, stem="dive", flight=flight,
+                                       title=f"{args.somersaults:g} somersaults, "
+                                             f"{method}, T = {planned.plan.T:.3f} s")
+        summary["files"] = [str(path) for path in files]
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    rows = [
+        *planned.rows(),
+        ("feasible range [s]", f"[{low:.6f}, {'none' if high is None else f'{high:.6f}'}]"),
+        ("final error, simulated [rad]", " ".join(f"{e:.3e}" for e in planned.final_error)),
+    ]
+    rows += [("wrote", str(path)) for path in files]
+    _print_table(rows)
+    return 0
+
+
+#: The function that runs each command, by name.
+COMMANDS = {"plan": _cmd_plan, "verify": _cmd_verify, "dive": _cmd_dive,
+            "reproduce": _cmd_reproduce, "plot": _cmd_plot, "animate": _cmd_animate}
+
+__dir__ = public_dir(__all__)
