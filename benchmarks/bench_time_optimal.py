@@ -14,9 +14,9 @@ momenta of both signs and speed bounds):
   alone; each case still builds its own body's NLPs);
 * the reference: a direct transcription on 400 intervals (one RK4 step each) from the same
   seven initial guesses, its T and its solve time, measured in the same run: the textbook
-  NLP (``formulation="standard"``: CasADi's automatic derivatives, IPOPT), the speed goals'
-  baseline; and, to show what the method gains beyond a faster transcription, the same
-  400 intervals with the method's own ``"structured"`` formulation (IPOPT with stage-wise
+  NLP (``standard_nlp.transcribe_standard``: CasADi's automatic derivatives, IPOPT), the
+  speed goals' baseline; and, to show what the method gains beyond a faster transcription,
+  the same 400 intervals with the method's own ``transcribe`` (IPOPT with stage-wise
   derivatives, the same iterates to rounding).
 
 Every time is the median of three rounds per case; each round runs the method and then
@@ -39,9 +39,9 @@ import numpy as np
 import somersault
 from somersault.errors import UnreachableTargetError
 from somersault.paper import EXAMPLE
-from somersault.planners.time_optimal import _forget_bodies, transcribe
-from somersault.planners.time_optimal.transcription import (_stagewise_solver,
-                                                            _transcription_solver)
+from somersault.planners.time_optimal import transcribe
+from somersault.planners.time_optimal.transcription import _stagewise_solver
+from standard_nlp import forget_bodies, transcribe_standard
 
 REFERENCE_INTERVALS = 400
 REPEATS = 3
@@ -97,23 +97,20 @@ def main() -> None:
         # cleared), and the table gives the medians of the rounds.
         method_times, reference_times, reference_structured_times = [], [], []
         for _ in range(REPEATS):
-            _forget_bodies()  # each repeat builds its body's NLPs, as a new body does
+            forget_bodies()  # each repeat builds its body's NLPs, as a new body does
             start = time.perf_counter()
             fastest = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
                                       method="time-optimal")
             method_times.append(time.perf_counter() - start)
-            _transcription_solver.cache_clear()
-            start = time.perf_counter()
-            reference = transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                   intervals=REFERENCE_INTERVALS, substeps=1,
-                                   formulation="standard")
+            start = time.perf_counter()  # transcribe_standard builds its NLP anew
+            reference = transcribe_standard(body, x0, target, u_max=u_max, momentum=momentum,
+                                            intervals=REFERENCE_INTERVALS, substeps=1)
             reference_times.append(time.perf_counter() - start)
             _stagewise_solver.cache_clear()
             start = time.perf_counter()
             reference_structured = transcribe(body, x0, target, u_max=u_max,
                                               momentum=momentum,
-                                              intervals=REFERENCE_INTERVALS, substeps=1,
-                                              formulation="structured")
+                                              intervals=REFERENCE_INTERVALS, substeps=1)
             reference_structured_times.append(time.perf_counter() - start)
         method_time = statistics.median(method_times)
         reference_time = statistics.median(reference_times)

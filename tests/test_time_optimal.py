@@ -30,9 +30,23 @@ def fastest():
                 method="time-optimal")
 
 
-def test_the_fastest_motion_beats_the_two_switch_plan_and_lands(fastest, paper_plan):
+@pytest.fixture(scope="module")
+def reference():
+    """The paper's example by a much finer transcription: 400 intervals of one RK4 step."""
+    return transcribe(EXAMPLE.body(), EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
+                      intervals=400, guesses=3)
+
+
+# A grid of piecewise constant rates can only be slower than the exact optimum, and
+# the more so the coarser it is: on the paper's example T exceeds the method's T* by
+# 3.1e-6 (relative) on 100 intervals, 3.8e-7 on 200 and 1.4e-7 on 400. 1e-5 s (6e-6
+# relative) is twice the 100-interval gap: a motion off the optimum by more is wrong.
+REFERENCE_TOLERANCE = 1e-5
+
+
+def test_the_fastest_motion_beats_the_two_switch_plan_and_lands(fastest, paper_plan, reference):
     assert fastest.T < paper_plan.T
-    assert fastest.T == pytest.approx(1.58505, abs=1e-5)
+    assert fastest.T == pytest.approx(reference.T, abs=REFERENCE_TOLERANCE)
     result = simulate(fastest.body, fastest.x0, fastest, momentum=70.0)
     assert np.max(np.abs(result.final_error)) <= 1e-7
     # Each joint is at ±u_max except on its singular arcs.
@@ -46,9 +60,7 @@ def test_the_fastest_motion_beats_the_two_switch_plan_and_lands(fastest, paper_p
     assert fastest.T <= fastest.transcription.T
 
 
-def test_agrees_with_a_much_finer_reference_transcription(fastest):
-    reference = transcribe(fastest.body, EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
-                           intervals=400, guesses=3)
+def test_agrees_with_a_much_finer_reference_transcription(fastest, reference):
     assert reference.T >= fastest.T * (1 - 1e-6)  # the grid can only be slower
     assert abs(reference.T - fastest.T) / reference.T <= 5e-4
 
@@ -374,7 +386,7 @@ def test_solve_quietly_logs_stderr_even_on_failure_and_reissues_warnings(caplog)
     import sys
     import warnings
 
-    from somersault.planners.time_optimal._model import solve_quietly
+    from somersault.planners.casadi_model import solve_quietly
 
     def noisy(**arguments):
         print("a CasADi message", file=sys.stderr)
@@ -478,64 +490,76 @@ def test_each_interval_of_the_structured_transcription_follows_its_own_arc_only(
     assert single.shape == (1, 3)
 
 
-def test_gamma_coefficients_reproduce_eq_2(nam2003):
-    """The 13 numbers with which one CasADi function serves every body give eq. (2)."""
+def test_the_casadi_model_evaluates_eq_2_as_numpy_does(nam2003):
+    """Eq. (2) with CasADi symbols for its 13 numbers (one NLP for every body) = NumPy's."""
     import casadi as ca
 
-    from somersault.dynamics import momentum_map
-    from somersault.planners.time_optimal._model import gamma_coefficients, gamma_expression
+    from somersault.dynamics import gammas, momentum_map, momentum_map_coefficients
 
     psi = ca.SX.sym("psi", 2)
     q = ca.SX.sym("q", 13)
-    gammas = ca.Function("gammas", [psi, q], [gamma_expression(ca, psi, q)])
+    gamma_function = ca.Function("gammas", [psi, q], [ca.vertcat(*gammas(q, psi[0], psi[1], ca))])
     rng = np.random.default_rng(3)
     other = somersault.Body(M=45.0, m1=7.0, m2=15.0, l1=0.55, l2=0.8, r=0.2, J=1.7, J1=0.1,
                             J2=0.3)
     for body, momentum in ((nam2003, 70.0), (other, -120.0)):
         for psi1, psi2 in rng.uniform(-3.0, 3.0, (5, 2)):
-            value = np.asarray(gammas([psi1, psi2], gamma_coefficients(body, momentum))).ravel()
+            value = np.asarray(gamma_function([psi1, psi2],
+                                              momentum_map_coefficients(body, momentum))).ravel()
             np.testing.assert_allclose(value, momentum_map(body, psi1, psi2, momentum),
                                        rtol=1e-13)
 
 
+def automatic_twin(solver):
+    """IPOPT on the NLP of ``solver`` (its objective and constraints), CasADi's automatic
+    derivatives of the whole NLP instead of the solver's own."""
+    import casadi as ca
+
+    objective, constraints = solver.get_function("nlp_f"), solver.get_function("nlp_g")
+    w = ca.MX.sym("w", solver.size1_in("x0"))
+    p = ca.MX.sym("p", solver.size1_in("p"))
+    return ca.nlpsol("automatic", "ipopt",
+                     {"x": w, "p": p, "f": objective(w, p), "g": constraints(w, p)},
+                     {"print_time": False,
+                      "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": 1e-9}})
+
+
 def test_one_basin_search_solver_serves_every_body(nam2003):
-    """The shared solver (γ coefficients as parameters) and a body's own agree on each body."""
+    """fatrop's NLP for every body (γ's numbers as parameters) = each body's own NLP."""
+    from somersault.dynamics import momentum_map_coefficients
     from somersault.planners.time_optimal import transcription as module
-    from somersault.planners.time_optimal._model import gamma_coefficients
 
     other = somersault.Body(M=45.0, m1=7.0, m2=15.0, l1=0.55, l2=0.8, r=0.2, J=1.7, J1=0.1,
                             J2=0.3)
     x0, target = (-0.5, 0.0, -math.pi / 2), (0.0, 0.0, 2.5 * math.pi)
     lower, upper = module._bounds(8, 4.0)
-    shared = module._transcription_solver(8, 2, 1e-10, None)
-    times = []
+    times, builds = [], []
     for body in (nam2003, other):
-        q = gamma_coefficients(body, 70.0)
+        q = np.array(momentum_map_coefficients(body, 70.0))
         _, U, X, T = module._initial_guesses(body, x0, target, 4.0, 70.0, 8)[0]
         w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
-        own = module._transcription_solver(8, 2, 1e-10, tuple(q[:12].tolist()))
-        answers = [float(solver(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0,
-                                p=np.concatenate([x0, target, p]))["x"][-1])
-                   for solver, p in ((shared, q), (own, q[12:]))]
-        assert answers[0] == pytest.approx(answers[1], rel=1e-9)
-        times.append(answers[0])
+        own = module._stagewise_solver(8, 2, 1e-10, tuple(q[:12].tolist()))
+        T_own = float(own(x0=w0, lbx=lower, ubx=upper, lbg=0.0, ubg=0.0,
+                          p=np.concatenate([x0, target, q[12:]]))["x"][-1])
+        shared = transcribe(body, x0, target, u_max=4.0, momentum=70.0, intervals=8,
+                            guesses=1, tolerance=1e-10)  # the same guess, fatrop's shared NLP
+        assert shared.status == "fatrop: Solve_Succeeded"
+        assert shared.T == pytest.approx(T_own, rel=1e-9)
+        times.append(shared.T)
+        builds.append(module._fatrop_solver.cache_info().misses)
     assert abs(times[0] - times[1]) > 1e-3  # the bodies' own answers, not one body's twice
-    first = transcribe(other, x0, target, u_max=4.0, momentum=70.0, intervals=8, guesses=1,
-                       tolerance=1e-10)  # through the API: fatrop's shared NLP, same guess
-    assert first.status == "fatrop: Solve_Succeeded"
-    assert first.T == pytest.approx(times[1], rel=1e-9)
+    assert builds[1] == builds[0]  # the second body's run built no NLP of its own for fatrop
 
 
 def test_the_stagewise_derivatives_are_casadis_automatic_ones(nam2003):
     """Jacobian and Hessian of the Lagrangian assembled per interval, against CasADi's AD."""
+    from somersault.dynamics import momentum_map_coefficients
     from somersault.planners.time_optimal import transcription as module
-    from somersault.planners.time_optimal._model import gamma_coefficients
 
     intervals, substeps = 40, 2  # 80 RK4 steps: the body's own NLPs, same parameters
-    q = gamma_coefficients(nam2003, -90.0)
-    coefficients = tuple(q[:12].tolist())
-    stagewise = module._stagewise_solver(intervals, substeps, 1e-9, coefficients)
-    automatic = module._transcription_solver(intervals, substeps, 1e-9, coefficients)
+    q = np.array(momentum_map_coefficients(nam2003, -90.0))
+    stagewise = module._stagewise_solver(intervals, substeps, 1e-9, tuple(q[:12].tolist()))
+    automatic = automatic_twin(stagewise)
     rng = np.random.default_rng(11)
     n_w, n_g = 5 * intervals + 4, 3 * intervals + 6
     for _ in range(3):
@@ -557,30 +581,38 @@ def ca_dense(matrix):
     return ca.densify(ca.DM(matrix)).full()
 
 
-def test_the_structured_and_standard_formulations_agree_on_a_fine_grid():
+def test_the_fine_grid_takes_the_steps_of_automatic_derivatives():
     """Same NLP, same start: IPOPT takes the same steps with either set of derivatives."""
+    from somersault.dynamics import momentum_map_coefficients
+    from somersault.planners.time_optimal import transcription as module
+
     body, x0, target, u_max, momentum = BLURRED_ENTRY
     coarse = transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=8,
-                        substeps=2, tolerance=1e-6, formulation="standard")
-    fine = [transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=120,
-                       substeps=1, warm_start=coarse, formulation=formulation)
-            for formulation in ("structured", "standard")]
-    assert fine[0].T == pytest.approx(fine[1].T, rel=1e-10)
-    np.testing.assert_allclose(fine[0].u, fine[1].u, atol=1e-8)
-    np.testing.assert_allclose(fine[0].x, fine[1].x, atol=1e-10)
+                        substeps=2, tolerance=1e-6)
+    fine = transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=120,
+                      substeps=1, warm_start=coarse)
+    q = np.array(momentum_map_coefficients(body, momentum))
+    automatic = automatic_twin(module._stagewise_solver(120, 1, 1e-9, tuple(q[:12].tolist())))
+    _, U, X, T = module._resampled(coarse, 120)
+    status, T_automatic, u, x = module._ipopt_run(
+        automatic, U, X, T, np.concatenate([x0, target, q[12:]]), module._bounds(120, u_max), 120)
+    assert status == "Solve_Succeeded"
+    assert fine.T == pytest.approx(T_automatic, rel=1e-10)
+    np.testing.assert_allclose(fine.u, u, atol=1e-8)
+    np.testing.assert_allclose(fine.x, x, atol=1e-10)
 
 
 def test_a_guess_fatrop_does_not_solve_is_solved_by_ipopt(nam2003, monkeypatch):
-    """fatrop stopped at its iteration limit: IPOPT reruns the guess, to the standard answer."""
+    """fatrop stopped at its iteration limit: IPOPT reruns the guess, to fatrop's own answer."""
     from somersault.planners.time_optimal import transcription as module
 
-    monkeypatch.setattr(module, "FATROP_ITERATIONS", 2)
     arguments = dict(u_max=4.0, momentum=70.0, intervals=8, guesses=1, tolerance=1e-10)
+    solved = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, **arguments)
+    assert solved.status == "fatrop: Solve_Succeeded"
+    monkeypatch.setattr(module, "FATROP_ITERATIONS", 2)
     rerun = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, **arguments)
     assert rerun.status == "fatrop: MaxIterExceeded, then IPOPT: Solve_Succeeded"
-    standard = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, formulation="standard",
-                          **arguments)
-    assert rerun.T == pytest.approx(standard.T, rel=1e-9)
+    assert rerun.T == pytest.approx(solved.T, rel=1e-9)
 
 
 def test_fatrops_layout_round_trips():
@@ -599,12 +631,6 @@ def test_fatrops_layout_round_trips():
     U_marked, X_marked = np.ones((2, N)), np.zeros((3, N + 1))
     np.testing.assert_array_equal(bounded, module._structured_point(U_marked, X_marked, 0.0) == 1)
     assert lower[3] == 1e-9 and np.sum(np.isfinite(lower)) == 2 * N + 1  # T_0 and the rates
-
-
-def test_an_unknown_formulation_is_refused(nam2003):
-    with pytest.raises(InvalidInputError, match="formulation"):
-        transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=4.0, momentum=70.0,
-                   formulation="automatic")
 
 
 # Two dives of benchmarks/bench_time_optimal.py: (body, x0, target, u_max, P0).
@@ -692,7 +718,7 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     answer still rests where ∇γ1 = 0 and the curl of γ vanishes (one of
     γ's symmetric postures, ψ1 and ψ2 multiples of π).
     """
-    from somersault.planners.time_optimal._model import symbolic_model
+    from somersault.planners.casadi_model import symbolic_model
     from somersault.planners.time_optimal.refinement import (REST_TOLERANCE, _check_rests,
                                                              _shooting)
 
@@ -1027,11 +1053,11 @@ def test_a_long_motion_gets_a_finer_basin_search(nam2003):
     assert np.max(np.abs(simulate(nam2003, x0, fastest, momentum=0.0).final_error)) <= 1e-7
 
 
-def test_plan_command_with_time_optimal_json(capsys):
+def test_plan_command_with_time_optimal_json(capsys, reference):
     assert main(["plan", "--method", "time-optimal", *PAPER_ARGS, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["method"] == "time-optimal"
-    assert data["T"] == pytest.approx(1.58505, abs=1e-5)
+    assert data["T"] == pytest.approx(reference.T, abs=REFERENCE_TOLERANCE)
     assert len(data["final_error"]) == 3 and max(map(abs, data["final_error"])) <= 1e-7
     for arc in data["arcs"]:
         assert set(arc) >= {"t_start", "t_end", "u", "kind"}
@@ -1079,7 +1105,7 @@ def test_a_target_a_hair_ahead_along_the_drift(nam2003):
 def test_numeric_functions_give_casadis_values(nam2003):
     """Buffered evaluation = an ordinary call: vectors, matrices, several and sparse outputs."""
     ca = pytest.importorskip("casadi")
-    from somersault.planners.time_optimal._model import NumericFunction, symbolic_model
+    from somersault.planners.casadi_model import NumericFunction, symbolic_model
 
     model = symbolic_model(nam2003, 70.0)
     variational = NumericFunction(model.variational)  # outputs (12,), (1, 3), (2, 3)
@@ -1116,16 +1142,14 @@ def test_a_structure_with_too_few_free_arcs_is_refused(nam2003):
         refine(nam2003, x0, target, four, u_max=4.0, momentum=70.0, held=(2, 3))
 
 
-def test_forget_bodies_drops_the_per_body_builds_only():
-    """After ``_forget_bodies`` a plan builds what a plan for a new body builds, no less, no more.
+def test_each_body_builds_its_own_nlps_once_and_shares_the_basin_search():
+    """A new body builds its model, arcs, laws and fine NLP; a body planned before, nothing.
 
-    Every lru_cache of the package is watched: a repeated plan must miss
-    each cache as often as the same plan for a body never planned before
-    (so the benchmark's repeats pay the same builds), and the shared basin
-    search's NLP must stay.
+    Every lru_cache of the package is watched (through functools' cache_info):
+    the basin search's NLP serves every body, built at most once per process.
     """
     import dataclasses
-    from somersault.planners.time_optimal import _forget_bodies
+
     from somersault.planners.time_optimal import transcription as module
 
     def caches():
@@ -1143,14 +1167,13 @@ def test_forget_bodies_drops_the_per_body_builds_only():
     body = dataclasses.replace(EXAMPLE.body(), M=1.001 * EXAMPLE.body().M)
     first, _ = misses_of(body)
     assert first.singular_arcs == "law"
-    shared = module._fatrop_solver.cache_info().currsize
-    _forget_bodies()
-    again, repeated = misses_of(body)
+    shared = module._fatrop_solver.cache_info().misses
     _, new = misses_of(dataclasses.replace(EXAMPLE.body(), M=1.002 * EXAMPLE.body().M))
+    assert sum(new.values()) >= 4  # the new body's model, arcs, laws and fine NLP
+    assert module._fatrop_solver.cache_info().misses == shared
+    again, repeated = misses_of(body)
     assert again.T == first.T
-    assert repeated == new
-    assert sum(repeated.values()) >= 4  # the body's model, arcs, laws and fine NLP again
-    assert module._fatrop_solver.cache_info().currsize == shared
+    assert sum(repeated.values()) == 0
 
 
 def test_shifts_beyond_the_accepted_angles_are_not_tried(nam2003):
@@ -1175,8 +1198,11 @@ def run(i):
                                method="time-optimal").T
 threads = [threading.Thread(target=run, args=(i,)) for i in range(4)]
 [t.start() for t in threads]; [t.join() for t in threads]
-from somersault.planners.time_optimal import _forget_bodies
-_forget_bodies()
+import sys
+for name, loaded in list(sys.modules.items()):  # every build again, now one at a time
+    for value in list(vars(loaded).values()) if name.startswith("somersault") else ():
+        if hasattr(value, "cache_info") and hasattr(value, "cache_clear"):
+            value.cache_clear()
 serial = [somersault.plan(b, x0, target, u_max=4.0, momentum=70.0, method="time-optimal").T
           for b in bodies]
 print(max(abs(found[i] - serial[i]) / serial[i] for i in range(4)), len(found))
@@ -1193,7 +1219,7 @@ def test_an_interrupt_during_a_solve_is_passed_on_not_lost():
     import os
     import signal
 
-    from somersault.planners.time_optimal._model import solve_quietly
+    from somersault.planners.casadi_model import solve_quietly
 
     def interrupted_solve(**arguments):
         os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C would, while the solver runs

@@ -52,7 +52,7 @@ from ..errors import MISSING, InvalidInputError, OptimizationError, UnreachableT
 from ..quadrature import body_rotation, composite_rule
 from ._motion import Plan
 from ._registry import register
-from .time_optimal._model import casadi_module, serialized, solve_quietly, symbolic_model
+from .casadi_model import casadi_module, serialized, solve_quietly, symbolic_model
 
 __all__ = ["MinEffortPlan", "plan_min_effort", "longest_time", "holding_loop", "HoldingLoop",
            "SIMULATION_TOLERANCE"]

@@ -93,7 +93,7 @@ from ...errors import (MODULO_2PI_HINT, InvalidInputError, OptimizationError, So
 from ...quadrature import body_rotation
 from .._motion import Plan
 from .._registry import register
-from ._model import serialized, symbolic_model
+from ..casadi_model import serialized, symbolic_model
 from .pontryagin import PontryaginCheck, pontryagin_check
 from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
                          refine_without_blips, sub_arcs)
@@ -111,19 +111,6 @@ __all__ = ["TimeOptimalPlan", "Transcription", "TranscriptionError", "Pontryagin
 _TWO_PI = 2.0 * math.pi
 
 logger = logging.getLogger("somersault.time_optimal")
-
-
-def _forget_bodies() -> None:
-    """Drop what the time-optimal plan builds for each body (the basin search's NLP stays).
-
-    For ``benchmarks/``: a repeated plan then pays its body's builds again,
-    as a plan for a new body does.
-    """
-    from . import _model, refinement, transcription  # noqa: PLC0415
-
-    for cache in (_model.symbolic_model, _model.arc_functions, refinement.arc_law,
-                  transcription._stagewise_solver):
-        cache.cache_clear()
 
 
 SIMULATION_TOLERANCE = 1e-7

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from ..._namespace import public_dir
-from ._model import NumericFunction, serialized, symbolic_model
+from ..casadi_model import NumericFunction, serialized, symbolic_model
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import TimeOptimalPlan

@@ -16,8 +16,8 @@ from ...body import Body
 from ...controls import Arc, joint_kind
 from ...errors import OptimizationError
 from ...quadrature import composite_rule, panel_count
-from ._model import (NumericFunction, arc_functions, arc_rate, casadi_module, free_joints,
-                     serialized, solve_quietly, symbolic_model)
+from ..casadi_model import (NumericFunction, arc_functions, arc_rate, casadi_module,
+                            free_joints, rk4, serialized, solve_quietly, symbolic_model)
 from .structure import structure_text
 from .transcription import Transcription
 
@@ -34,24 +34,20 @@ MAX_ITERATIONS = 100
 ACCEPTABLE_ITERATIONS = 5
 """Consecutive iterates within IPOPT's acceptable tolerance (1e-6) that end a refinement.
 
-IPOPT's default, 15, kept the two chattering cases of the benchmark creeping
-for 15 more iterations after T had settled (80 against 63, 33 against 23,
-with the default history of 6, before :data:`HISTORY` and the blips of
-:func:`refine_without_blips`), their T the same to 12 digits; every answer
-is still checked by simulation and against its transcription."""
+Fewer than IPOPT's default, 15: on a chattering structure T settles long
+before the stationarity measure does, and the extra iterations change T only
+in its last digits. Every answer is still checked by simulation and against
+its transcription."""
 
 HISTORY = 20
 """Limited-memory IPOPT's history in the refinement (IPOPT's default is 6).
 
 A structure has up to about 20 arcs and 10 directions free of its end and
-entry conditions; six pairs cannot hold that reduced Hessian. With 20, the
-chattering 2.5 somersaults at P0 +130 of the benchmark takes 24 iterations
-instead of 40 and 3 at P0 −160 19 instead of 23 (T the same to 1e-13), and
-six of the 51 dives of ``benchmarks/`` converge to IPOPT's full tolerance
-instead of its acceptable level. The low-rank update is put into the KKT
-matrix (``limited_memory_aug_solver`` ``"extended"``): one factorisation of
-a slightly larger matrix instead of Sherman–Morrison's two backsolves per
-pair, the same iterates (T to 1e-15 on the 51 dives) in less time."""
+entry conditions: a history of six pairs cannot hold that reduced Hessian,
+and the iteration creeps. The low-rank update is put into the KKT matrix
+(``limited_memory_aug_solver`` ``"extended"``): one factorisation of a
+slightly larger matrix instead of Sherman–Morrison's two backsolves per pair,
+the same iterates. Iteration counts: benchmarks/README.md."""
 
 PROJECTION_TOLERANCE = 1e-11
 """rad: how closely a projected refinement meets its end and entry conditions."""
@@ -130,12 +126,9 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     # The singular laws' rates usually stay well inside ±u_max: solve without
     # those bounds (fewer constraints, faster convergence) and impose them
     # only if the answer breaks them. If the start already breaks them, the
-    # unbounded answer does too, most likely (2 somersaults at P0 +138 of the
-    # benchmark: 1.04 u_max at the start; the unbounded answer, 1.9e-9 s
-    # faster, 1.09 u_max where a 0.3 ms arc vanished, 18 iterations, then 18
-    # more with the bounds): then the rates at each singular arc's ends are
-    # bounded from the start (16 iterations in all), and every step's rates
-    # only if the answer breaks the bound inside an arc.
+    # unbounded answer most likely does too: then the rates at each singular
+    # arc's ends are bounded from the start, and every step's rates only if
+    # the answer breaks the bound inside an arc.
     rates_at = ca.Function("rates", [durations], [rates])
     passes: tuple[str, ...] = ("free", "all") if rates.numel() else ("free",)
     if rates.numel() and not _within(np.asarray(rates_at(guess)).ravel(), u_max):
@@ -345,16 +338,11 @@ def refine_without_blips(body: Body, x0, target, structure, interval: float, *,
     """The refinement of a structure without its blips, if none of them is wanted.
 
     Kept in the structure, a blip (see :func:`blips`) shrinks to (nearly)
-    nothing along a nearly flat direction of T, and the refinement creeps
-    (counts with IPOPT's default history of 6, before :data:`HISTORY`):
-    100 limited-memory iterations on 1.5 somersaults at P0 −82 of the
-    benchmark, 17 without it; on 2.5 somersaults at P0 +130 (a blip of joint 1
-    leaving its last singular arc, (S,−) → (−,−) → (+,−), among 20 arcs) the
-    reduced Hessian's least eigenvalue is 3e-5, along that blip, and IPOPT
-    takes 63 iterations, 41 without it; on 2 somersaults at P0 −101 of the
-    further dives (two blips around one singular arc) 100 iterations (0.7 s)
-    and the piecewise fallback (0.7 s), against one solve of 0.3–0.4 s
-    without them.
+    nothing along a nearly flat direction of T: the reduced Hessian's least
+    eigenvalue lies along it, and the refinement creeps for many iterations,
+    or stops at its limit and falls back on the piecewise refinement.
+    Without the blips the same motion takes a fraction of the iterations
+    (benchmarks/README.md).
 
     The whole structure is refined with its blips held at zero length (the
     structure without them, in effect), and the answer kept only if it is a
@@ -515,14 +503,7 @@ def refine_piecewise(body: Body, x0, target, structure, transcription: Transcrip
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
     h = ca.SX.sym("h")
-    state = x
-    for _ in range(substeps):
-        k1 = model.rhs(state, u)
-        k2 = model.rhs(state + 0.5 * h * k1, u)
-        k3 = model.rhs(state + 0.5 * h * k2, u)
-        k4 = model.rhs(state + h * k3, u)
-        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    step = ca.Function("step", [x, u, h], [state])
+    step = ca.Function("step", [x, u, h], [rk4(lambda point: model.rhs(point, u), x, h, substeps)])
     X = ca.MX.sym("X", 3, N + 1)
     U = ca.MX.sym("U", 2, N)
     durations = ca.MX.sym("durations", K)
@@ -594,9 +575,10 @@ def interval_steps(durations, counts, substeps: int):
 def arc_law(model, arc_kinds, u_max):
     """The singular-arc law (t, x) -> (u1, u2), NumPy in and out.
 
-    One per body, kinds and speed bound (as :func:`~._model.arc_functions`):
-    a structure's arcs of one kind, and every candidate the plan checks by
-    simulation, share it instead of building it again.
+    One per body, kinds and speed bound (as
+    :func:`~somersault.planners.casadi_model.arc_functions`): a structure's
+    arcs of one kind, and every candidate the plan checks by simulation,
+    share it instead of building it again.
     """
     ca = casadi_module()
     x = ca.SX.sym("x", 3)

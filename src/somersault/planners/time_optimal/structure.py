@@ -98,7 +98,7 @@ def detect_structure(transcription: Transcription, u_max: float, *, tolerance: f
 
 
 def structure_of(edges: NDArray, u: NDArray, u_max: float, *, tolerance: float = 1e-3):
-    """The switching structure of piecewise constant rates ``u`` (N, 2) on intervals ``edges`` (N + 1,).
+    """The switching structure of piecewise constant rates ``u`` (N, 2) on ``edges`` (N + 1,).
 
     See :func:`detect_structure`.
     """

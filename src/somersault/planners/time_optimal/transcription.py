@@ -1,4 +1,18 @@
-"""Step 1: direct transcription with CasADi (fatrop, IPOPT), from several initial guesses."""
+"""Step 1: direct transcription with CasADi (fatrop, IPOPT), from several initial guesses.
+
+Direct multiple shooting of eq. (3) with RK4 (:func:`~somersault.planners.casadi_model.rk4`)
+on N equal control intervals, posed to exploit its stage structure. Grids of
+up to :data:`SHARED_STEPS` RK4 steps are solved by fatrop (a
+structure-exploiting interior-point solver), the variables ordered stage by
+stage, (x_k, T, u_k) for k = 0..N−1, then (x_N, T), with T repeated on every
+stage and held equal by the dynamics, so that the Lagrangian's Hessian is
+block diagonal; any run fatrop does not solve is run again by IPOPT. Finer
+grids (and those reruns) are solved by IPOPT on the variables (X, U, T) with
+exact derivatives assembled from one interval's Jacobian and Hessian (CasADi
+functions mapped over the intervals): the iterates of CasADi's automatic
+derivatives of the whole NLP, with less work per iteration and a shorter
+build.
+"""
 
 from __future__ import annotations
 
@@ -12,9 +26,9 @@ from numpy.typing import NDArray
 
 from ..._namespace import public_dir
 from ...body import Body
-from ...errors import InvalidInputError, OptimizationError, UnreachableTargetError
-from ._model import (casadi_module, gamma_coefficients, gamma_expression, serialized,
-                     solve_quietly)
+from ...dynamics import momentum_map_coefficients
+from ...errors import OptimizationError, UnreachableTargetError
+from ..casadi_model import casadi_module, rk4, serialized, solve_quietly, state_rate
 
 __all__ = ["Transcription", "TranscriptionError", "transcribe"]
 
@@ -59,52 +73,20 @@ SHARED_STEPS = 64
 
 Such a grid (the basin search's) takes the body's γ coefficients as
 parameters and is expanded into scalar expressions (SX), built once per
-process: with the ``"structured"`` formulation for fatrop
-(65 ms for 8 intervals of two steps), with the ``"standard"`` one for IPOPT
-(80 ms; 190 ms for 32 intervals), where it solves in about 0.75 of the time
-of a body's own NLP. On finer grids the coefficients are numbers built into
-each body's NLP (13–40 ms to build): symbolic, they make an IPOPT iteration
-1.3–1.4 times dearer (120 and 400 intervals), and expanding a grid of 120
-intervals takes half a second."""
-
-FORMULATIONS = ("structured", "standard")
-"""How :func:`transcribe` poses and solves the NLP (its ``formulation``).
-
-``"structured"`` exploits the multiple-shooting structure. Grids of up to
-:data:`SHARED_STEPS` RK4 steps are solved by fatrop (a structure-exploiting
-interior-point solver: the basin search's runs are dominated by IPOPT's own
-work per iteration there), its variables ordered stage by stage, (x_k, T,
-u_k) for k = 0..N−1, then (x_N, T), with T repeated on every stage and held
-equal by the dynamics, so that the Lagrangian's Hessian is block diagonal;
-any run fatrop does not solve is run again by IPOPT. Finer grids (and those
-reruns) are solved by IPOPT on the standard variables (X, U, T) with exact
-derivatives assembled from one interval's Jacobian and Hessian (CasADi
-functions mapped over the intervals): the same iterates to rounding, a third
-less work per iteration than CasADi's automatic derivatives of the whole NLP
-and half the build. ``"standard"`` is the textbook formulation: states,
-controls and one T, CasADi's automatic derivatives of the whole NLP, IPOPT
-(the reference of the speed goals in benchmarks/README.md)."""
+process and solved by fatrop. On finer grids the coefficients are numbers
+built into each body's NLP: symbolic, they make an IPOPT iteration dearer,
+and expanding a fine grid takes long (benchmarks/README.md)."""
 
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 def _rk4_interval(ca, state, u, h, gamma_q, substeps: int):
     """The state after ``substeps`` RK4 steps of length ``h`` of eq. (3) under rates ``u``."""
-    def rhs(point):
-        g = gamma_expression(ca, point[:2], gamma_q)
-        return ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])  # eq. (3)
-
-    for _ in range(substeps):
-        k1 = rhs(state)
-        k2 = rhs(state + 0.5 * h * k1)
-        k3 = rhs(state + 0.5 * h * k2)
-        k4 = rhs(state + h * k3)
-        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return state
+    return rk4(lambda point: state_rate(ca, point, u, gamma_q), state, h, substeps)
 
 
-def _standard_constraints(ca, X, following, p):
-    """g of the standard layout: start (3), each interval's gap (3), end (3)."""
+def _gap_constraints(ca, X, following, p):
+    """g of the (X, U, T) layout: start (3), each interval's gap (3), end (3)."""
     return ca.vertcat(X[:, 0] - p[:3], ca.vec(X[:, 1:] - following), X[:, -1] - p[3:6])
 
 
@@ -112,39 +94,8 @@ def _ipopt_options(tolerance: float) -> dict:
     return {"print_level": 0, "sb": "yes", "max_iter": 3000, "tol": tolerance}
 
 
-@lru_cache(maxsize=16)
-def _transcription_solver(intervals: int, substeps: int, tolerance: float,
-                          coefficients: tuple[float, ...] | None):
-    """The ``"standard"`` NLP, with parameters x0, target and the drift (or all of γ).
-
-    ``coefficients`` are q0..q11 of :func:`~._model.gamma_coefficients` (the
-    body), built in; the parameters are then ``(x0, target, q12)`` with
-    q12 = m0 P0, since γ1 is linear in P0 (one solver serves every momentum,
-    as the bisection of a dive's least momentum needs). With ``None`` the
-    parameters are ``(x0, target, q)`` and one solver serves every body.
-    """
-    ca = casadi_module()
-    x = ca.SX.sym("x", 3)
-    u = ca.SX.sym("u", 2)
-    h = ca.SX.sym("h")
-    q = ca.SX.sym("q", 13) if coefficients is None else ca.SX.sym("q12")
-    gamma_q = q if coefficients is None else ca.vertcat(ca.DM(coefficients), q)
-    step = ca.Function("step", [x, u, h, q], [_rk4_interval(ca, x, u, h, gamma_q, substeps)])
-    X = ca.MX.sym("X", 3, intervals + 1)
-    U = ca.MX.sym("U", 2, intervals)
-    T = ca.MX.sym("T")
-    p = ca.MX.sym("p", 6 + q.numel())
-    h_all = ca.repmat(T / (intervals * substeps), 1, intervals)
-    following = step.map(intervals)(X[:, :-1], U, h_all, ca.repmat(p[6:], 1, intervals))
-    return ca.nlpsol("transcription", "ipopt",
-                     {"x": ca.veccat(X, U, T), "f": T,
-                      "g": _standard_constraints(ca, X, following, p), "p": p},
-                     {"print_time": False, "expand": coefficients is None,
-                      "ipopt": _ipopt_options(tolerance)})
-
-
 def _stage(ca, intervals: int, substeps: int, gamma_q):
-    """One interval of the ``"structured"`` layout: z = (x, T, u) -> (x', T) (SX)."""
+    """One interval of fatrop's stage layout: z = (x, T, u) -> (x', T) (SX)."""
     z = ca.SX.sym("z", 6)
     h = z[3] / (intervals * substeps)
     return z, ca.vertcat(_rk4_interval(ca, z[:3], z[4:], h, gamma_q, substeps), z[3])
@@ -164,10 +115,10 @@ FATROP_ITERATIONS = 3000
 
 @lru_cache(maxsize=4)
 def _fatrop_solver(intervals: int, substeps: int, tolerance: float, iterations: int):
-    """The ``"structured"`` NLP of a small grid for fatrop, for every body (SX).
+    """The stage-ordered NLP of a small grid for fatrop, for every body (SX).
 
     Parameters ``(x0, target, q)`` with the 13 numbers of
-    :func:`~._model.gamma_coefficients`.
+    :func:`~somersault.dynamics.momentum_map_coefficients`.
     """
     ca = casadi_module()
     q = ca.SX.sym("q", 13)
@@ -198,10 +149,11 @@ def _block_sparsity(ca, rows, cols, shape):
 @lru_cache(maxsize=16)
 def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
                       coefficients: tuple[float, ...]):
-    """The NLP of the ``"standard"`` layout for IPOPT, exact derivatives from one interval's.
+    """The NLP on (X, U, T) for IPOPT, exact derivatives from one interval's.
 
-    The variables are those of :func:`_transcription_solver` (X, U, T), so
-    IPOPT takes the same steps (to rounding). The Jacobian of the constraints
+    The NLP of the textbook transcription (states, controls and one T), so
+    IPOPT takes the steps it takes with CasADi's automatic derivatives of
+    the whole NLP (to rounding). The Jacobian of the constraints
     and the Hessian of the Lagrangian (the objective T is linear and the gap
     x_{k+1} − F(x_k, u_k, T) is nonlinear in (x_k, u_k, T) alone) are the
     interval's Jacobian of F and Hessian of −μ_kᵀF, mapped over the intervals
@@ -245,7 +197,7 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     J_sparsity, J_order = _block_sparsity(ca, rows, cols, (n_g, n_w))
     following, J_stage = stage_jacobian.map(N)(*arguments, drift)
     J_values = ca.vertcat(ca.DM.ones(3), -ca.vec(J_stage), ca.DM.ones(3 * N + 3))
-    jac_g = ca.Function("jac_g", [W, p], [_standard_constraints(ca, X, following, p),
+    jac_g = ca.Function("jac_g", [W, p], [_gap_constraints(ca, X, following, p),
                                          ca.sparsity_cast(J_values[J_order], J_sparsity)],
                         ["x", "p"], ["g", "jac_g_x"])
     rows = np.concatenate([index[:, h_rows[~corner]].ravel(), [n_w - 1]])
@@ -257,14 +209,14 @@ def _stagewise_solver(intervals: int, substeps: int, tolerance: float,
     hess_lag = ca.Function("hess_lag", [W, p, lam_f, lam_g],
                            [ca.sparsity_cast(H_values[H_order], H_sparsity)],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
-    g = _standard_constraints(ca, X, stage.map(N)(*arguments, drift), p)
+    g = _gap_constraints(ca, X, stage.map(N)(*arguments, drift), p)
     return ca.nlpsol("transcription", "ipopt", {"x": W, "f": W[-1], "g": g, "p": p},
                      {"print_time": False, "calc_lam_p": False, "jac_g": jac_g,
                       "hess_lag": hess_lag, "ipopt": _ipopt_options(tolerance)})
 
 
 def _structured_point(U, X, T):
-    """(U (2, N), X (3, N+1), T) in the ``"structured"`` layout."""
+    """(U (2, N), X (3, N+1), T) in fatrop's stage layout."""
     N = U.shape[1]
     stages = np.vstack([X[:, :N], np.full((1, N), T), U])
     return np.concatenate([stages.ravel(order="F"), X[:, N], [T]])
@@ -336,12 +288,52 @@ def _resampled(transcription: Transcription, intervals: int):
     return (f"{transcription.guess}, refined from N = {coarse}", U, X, transcription.T)
 
 
+def _ipopt_run(solver, U, X, T, parameters, bounds, intervals: int):
+    """(status, T, u (N, 2), x (N+1, 3)) of IPOPT on the (X, U, T) layout from (U, X, T)."""
+    n_x = 3 * (intervals + 1)
+    w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
+    w = _solve(solver, w0, *bounds, parameters)
+    return (solver.stats()["return_status"], float(w[-1]),
+            w[n_x:n_x + 2 * intervals].reshape(intervals, 2), w[:n_x].reshape(intervals + 1, 3))
+
+
+def _best_run(candidates, run, intervals: int) -> Transcription:
+    """The fastest converged of ``run(U, X, T)`` over the (name, U, X, T) ``candidates``."""
+    runs, best = [], None
+    start = time.perf_counter()
+    for name, U, X, T in candidates:
+        status, T_run, u, x = run(U, X, T)
+        runs.append((name, float(T_run), status))
+        if status.endswith(_CONVERGED) and (best is None or T_run < best[1]):
+            best = (name, float(T_run), status, u, x)
+    elapsed = time.perf_counter() - start
+    if best is None:
+        raise TranscriptionError(tuple(runs), intervals)
+    name, T_best, status, u, x = best
+    return Transcription(intervals=intervals, T=T_best, u=u, x=x, status=status, guess=name,
+                         runs=tuple(runs), solve_time=elapsed)
+
+
+def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
+                guesses: int | None, seed: int, warm_start: Transcription | None):
+    """The (name, U, X, T) starts of :func:`transcribe`."""
+    if warm_start is not None:
+        candidates = [_resampled(warm_start, intervals)]
+    else:
+        candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
+    return candidates if guesses is None else candidates[:guesses]
+
+
 @serialized
 def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
                substeps: int = 2, guesses: int | None = None, seed: int = 0,
-               warm_start: Transcription | None = None, tolerance: float = 1e-9,
-               formulation: str = "structured") -> Transcription:
+               warm_start: Transcription | None = None,
+               tolerance: float = 1e-9) -> Transcription:
     """Minimum-time direct transcription from several initial guesses (CasADi; fatrop, IPOPT).
+
+    fatrop on grids of up to :data:`SHARED_STEPS` RK4 steps, IPOPT with
+    stage-wise derivatives on finer ones and for the runs fatrop does not
+    solve (see the module docstring).
 
     Parameters
     ----------
@@ -357,88 +349,43 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         Start from this (coarser) answer alone instead of the initial guesses.
     tolerance : float
         The solver's convergence tolerance.
-    formulation : {"structured", "standard"}
-        See :data:`FORMULATIONS`: stage-structured (fatrop on small grids,
-        IPOPT with stage-wise derivatives on finer ones), or the textbook NLP
-        with CasADi's automatic derivatives and IPOPT. Both solve the same
-        discrete problem: from the same start they reach the same T (to the
-        tolerance) unless a solver ends in another local optimum.
 
     Raises
     ------
-    InvalidInputError
-        An unknown ``formulation``.
     OptimizationError
         No run converged (the message lists each run's status).
     """
-    if formulation not in FORMULATIONS:
-        raise InvalidInputError("formulation", formulation,
-                                f"must be one of {', '.join(map(repr, FORMULATIONS))}")
     intervals, substeps = int(intervals), int(substeps)
-    q = gamma_coefficients(body, momentum)
-    shared = intervals * substeps <= SHARED_STEPS
-    if warm_start is not None:
-        candidates = [_resampled(warm_start, intervals)]
-    else:
-        candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
-    if guesses is not None:
-        candidates = candidates[:guesses]
+    q = np.array(momentum_map_coefficients(body, momentum))
+    candidates = _candidates(body, x0, target, u_max, momentum, intervals, guesses, seed,
+                             warm_start)
     ends = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
-    lower, upper = _bounds(intervals, float(u_max))
-    n_x = 3 * (intervals + 1)
+    bounds = _bounds(intervals, float(u_max))
+    fatrop = (_fatrop_solver(intervals, substeps, float(tolerance), FATROP_ITERATIONS)
+              if intervals * substeps <= SHARED_STEPS else None)
+    if fatrop is not None:
+        fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
 
-    def ipopt(solver, U, X, T, parameters):
-        w0 = np.concatenate([X.ravel(order="F"), U.ravel(order="F"), [T]])
-        w = _solve(solver, w0, lower, upper, parameters)
-        return (solver.stats()["return_status"], float(w[-1]),
-                w[n_x:n_x + 2 * intervals].reshape(intervals, 2),
-                w[:n_x].reshape(intervals + 1, 3))
+    def stagewise():
+        return _stagewise_solver(intervals, substeps, float(tolerance), tuple(q[:12].tolist()))
 
-    if formulation == "standard":
-        solver = _transcription_solver(intervals, substeps, float(tolerance),
-                                       None if shared else tuple(q[:12].tolist()))
-        parameters = np.concatenate([ends, q if shared else q[12:]])
+    if fatrop is None:
+        stagewise()  # built before the runs are timed
 
-        def run(U, X, T):
-            return ipopt(solver, U, X, T, parameters)
-    else:
-        fatrop = _fatrop_solver(intervals, substeps, float(tolerance),
-                                FATROP_ITERATIONS) if shared else None
+    def run(U, X, T):
+        note = ""
         if fatrop is not None:
-            fatrop_lower, fatrop_upper = _structured_bounds(intervals, float(u_max))
+            w = _solve(fatrop, _structured_point(U, X, T), fatrop_lower, fatrop_upper,
+                       np.concatenate([ends, q]))
+            if fatrop.stats()["success"]:
+                return ("fatrop: Solve_Succeeded",) + _structured_answer(w, intervals)
+            note = f"fatrop: {_fatrop_status(fatrop.stats())}, then IPOPT: "
+        # On a small grid built only when fatrop fails (lru_cache keeps it).
+        status, *answer = _ipopt_run(stagewise(), U, X, T, np.concatenate([ends, q[12:]]),
+                                     bounds, intervals)
+        return (note + status, *answer)
 
-        def stagewise():
-            return _stagewise_solver(intervals, substeps, float(tolerance),
-                                     tuple(q[:12].tolist()))
-
-        if fatrop is None:
-            stagewise()  # built before the runs are timed, as the standard NLP is
-
-        def run(U, X, T):
-            note = ""
-            if fatrop is not None:
-                w = _solve(fatrop, _structured_point(U, X, T), fatrop_lower, fatrop_upper,
-                           np.concatenate([ends, q]))
-                if fatrop.stats()["success"]:
-                    return ("fatrop: Solve_Succeeded",) + _structured_answer(w, intervals)
-                note = f"fatrop: {_fatrop_status(fatrop.stats())}, then IPOPT: "
-            # On a small grid built only when fatrop fails (lru_cache keeps it).
-            status, *answer = ipopt(stagewise(), U, X, T, np.concatenate([ends, q[12:]]))
-            return (note + status, *answer)
-
-    runs, best = [], None
-    start = time.perf_counter()
-    for name, U, X, T in candidates:
-        status, T_run, u, x = run(U, X, T)
-        runs.append((name, float(T_run), status))
-        if status.endswith(_CONVERGED) and (best is None or T_run < best[1]):
-            best = (name, float(T_run), status, u, x)
-    elapsed = time.perf_counter() - start
-    if best is None:
-        raise TranscriptionError(tuple(runs), intervals)
-    name, T_best, status, u, x = best
-    return Transcription(intervals=intervals, T=T_best, u=u, x=x, status=status, guess=name,
-                         runs=tuple(runs), solve_time=elapsed)
+    return _best_run(candidates, run, intervals)
 
 
 class TranscriptionError(OptimizationError):
@@ -492,7 +439,7 @@ def _solve(solver, w0, lower, upper, parameters) -> NDArray:
 
 
 def _structured_answer(w, intervals: int):
-    """(T, u (N, 2), x (N+1, 3)) of a point in the ``"structured"`` layout."""
+    """(T, u (N, 2), x (N+1, 3)) of a point in fatrop's stage layout."""
     stages = w[:6 * intervals].reshape(intervals, 6)
     return (float(w[3]), stages[:, 4:].copy(),
             np.vstack([stages[:, :3], w[6 * intervals:6 * intervals + 3]]))

@@ -1,4 +1,14 @@
-"""The model of eq. (3) in CasADi: dynamics, costate, switching functions, singular-arc laws."""
+"""Planners layer: the model of eq. (3) in CasADi, shared by the optimising planners.
+
+Used by the time-optimal and min-effort methods: the dynamics, costate,
+switching functions and singular-arc laws, the RK4 step of the
+transcriptions, and the solver plumbing (a lock, quiet solves). Eq. (2) is
+not written here: its γ come from :func:`somersault.dynamics.gammas` with
+CasADi as the backend, on the numbers of
+:func:`somersault.dynamics.momentum_map_coefficients` (or on symbols standing
+for them, for an NLP that serves every body). CasADi is imported when a
+function here first needs it.
+"""
 
 from __future__ import annotations
 
@@ -14,14 +24,15 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ...body import Body
-from ...errors import require
+from .._namespace import public_dir
+from ..body import Body
+from ..dynamics import gammas, momentum_map_coefficients
+from ..errors import require
 
 __all__ = ["CASADI_LOCK", "serialized", "casadi_module", "SymbolicModel", "symbolic_model",
-           "gamma_coefficients", "gamma_expression", "arc_rate", "free_joints", "arc_functions",
-           "NumericFunction", "solve_quietly"]
+           "state_rate", "rk4", "arc_rate", "free_joints", "arc_functions", "NumericFunction",
+           "solve_quietly"]
 
 logger = logging.getLogger("somersault.time_optimal")
 
@@ -164,42 +175,43 @@ class SymbolicModel:
     drift_gradient: Any  # ψ -> ∇γ1, which vanishes where the body rests on a singular arc
 
 
-def gamma_coefficients(body: Body, momentum: float) -> NDArray:
-    """The body's γ of eq. (2) as 13 numbers, shape (13,).
+def state_rate(ca, x, u, q):
+    """ẋ of eq. (3), ``(u1, u2, γ1 + γ2 u1 + γ3 u2)``, as a CasADi column.
 
-    γ1 = q12 / D, γ2 = N2 / D, γ3 = N3 / D, with D, N2 and N3 linear in the
-    basis (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)): D = m0 Ja + a, N2 = m0 J1 + b,
-    N3 = m0 J2 + c (docs/paper-notes.md §2) with coefficients q0..q3, q4..q7, q8..q11, and
-    q12 = m0 P0. One CasADi function of these numbers serves every body.
+    ``x`` (3) and ``u`` (2) CasADi vectors, ``q`` the 13 numbers of
+    :func:`~somersault.dynamics.momentum_map_coefficients` or symbols for
+    them, ``ca`` the CasADi module.
     """
-    k = body.coefficients
-    rows = np.array(k.matrix)  # a, b, c over the basis
-    rows[:, 0] += k.m0 * np.array([k.Ja, body.J1, body.J2])
-    return np.concatenate([rows.ravel(), [k.m0 * float(momentum)]])
+    gamma1, gamma2, gamma3 = gammas(q, x[0], x[1], ca)
+    return ca.vertcat(u[0], u[1], gamma1 + gamma2 * u[0] + gamma3 * u[1])
 
 
-def gamma_expression(ca, psi, q):
-    """(γ1, γ2, γ3) of eq. (2) at ``psi`` from the 13 numbers or symbols ``q``.
+def rk4(rhs, state, h, steps: int = 1):
+    """``steps`` classical Runge–Kutta steps of length ``h`` of ``ẋ = rhs(x)`` from ``state``.
 
-    ``q`` as from :func:`gamma_coefficients`; CasADi column vectors, ``ca``
-    the CasADi module.
+    For CasADi expressions (the transcriptions' and the refinement's steps);
+    ``rhs`` maps a state to its rate, with the control folded in.
     """
-    basis = ca.vertcat(1.0, ca.cos(psi[0]), ca.cos(psi[1]), ca.cos(psi[0] - psi[1]))
-    denominator = ca.dot(q[0:4], basis)
-    return ca.vertcat(q[12] / denominator, ca.dot(q[4:8], basis) / denominator,
-                      ca.dot(q[8:12], basis) / denominator)
+    for _ in range(steps):
+        k1 = rhs(state)
+        k2 = rhs(state + 0.5 * h * k1)
+        k3 = rhs(state + 0.5 * h * k2)
+        k4 = rhs(state + h * k3)
+        state = state + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return state
 
 
 @lru_cache(maxsize=32)
 def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
     ca = casadi_module()
+    q = momentum_map_coefficients(body, momentum)
     psi = ca.SX.sym("psi", 2)
-    gamma = gamma_expression(ca, psi, ca.DM(gamma_coefficients(body, momentum)))
-    gammas = ca.Function("gammas", [psi], [gamma])
+    gamma = ca.vertcat(*gammas(q, psi[0], psi[1], ca))
+    gamma_function = ca.Function("gammas", [psi], [gamma])
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
-    g = gammas(x[:2])
-    xdot = ca.vertcat(u[0], u[1], g[0] + g[1] * u[0] + g[2] * u[1])
+    g = gamma_function(x[:2])
+    xdot = state_rate(ca, x, u, q)
     rhs = ca.Function("rhs", [x, u], [xdot])
     # The costate is linear in its final value ν: λ(t) = Λ(t) ν with
     # Λ̇ = −(∂ẋ/∂x)ᵀ Λ, Λ(T) = I. Then H − 1 = ẋᵀ Λ ν and σ = C Λ ν with the
@@ -226,9 +238,9 @@ def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
     double = ca.Function("double_singular", [psi], [ca.vertcat(-dgamma[0, 1] / curl,
                                                               dgamma[0, 0] / curl)])
     drift_gradient = ca.Function("drift_gradient", [psi], [dgamma[0, :].T])
-    return SymbolicModel(rhs=rhs, variational=variational, gammas=gammas,
-                         singular=tuple(singular),
-                     double_singular=double, drift_gradient=drift_gradient)
+    return SymbolicModel(rhs=rhs, variational=variational, gammas=gamma_function,
+                         singular=tuple(singular), double_singular=double,
+                         drift_gradient=drift_gradient)
 
 
 # -- step 1: the reference transcription ------------------------------------------
@@ -278,16 +290,14 @@ def arc_functions(model: SymbolicModel, arc_kinds: tuple[str, str], u_max: float
         rate, _ = arc_rate(model, ca, state, arc_kinds, u_max)
         return rate
 
-    k1 = model.rhs(x, rates(x))
-    k2 = model.rhs(x + 0.5 * h * k1, rates(x + 0.5 * h * k1))
-    k3 = model.rhs(x + 0.5 * h * k2, rates(x + 0.5 * h * k2))
-    k4 = model.rhs(x + h * k3, rates(x + h * k3))
     # Common subexpressions merged (ca.cse): the law's derivatives of γ repeat
     # across the RK4 stages; 36 % fewer instructions in a step, 31 % in its Jacobian.
     step = ca.Function("arc_step", [x, h],
-                       [ca.cse(x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4))])
+                       [ca.cse(rk4(lambda point: model.rhs(point, rates(point)), x, h))])
     rate, g = arc_rate(model, ca, x, arc_kinds, u_max)
     entry = ca.SX(0, 1) if g is None else g
     rate_of = ca.Function("arc_rates", [x],
                           [ca.cse(entry), ca.cse(ca.vertcat(*[rate[j] for j in free]))])
     return step, rate_of
+
+__dir__ = public_dir(__all__)
