@@ -75,9 +75,6 @@ KNOWN_EDGES: dict[tuple[str, str], str] = {
     ("somersault.planners.time_optimal.pontryagin", "somersault.planners.time_optimal"):
         "type-only import of TimeOptimalPlan from the package's __init__, which imports "
         "pontryagin: gone once the result class has a module of its own",
-    ("somersault.verification.mujoco_engine", "somersault.verification"):
-        "imports Verification and VerificationError from the package's __init__, which "
-        "imports mujoco_engine lazily to run it",
 }
 
 

@@ -80,7 +80,7 @@ from ..dynamics import body_rate, momentum_map
 from ..errors import InvalidInputError, require
 from ..kinematics import segment_positions, segment_velocities
 from ..simulation import simulate
-from . import Verification, VerificationError
+from .result import Verification, VerificationError
 
 __all__ = ["MIN_INERTIA", "MujocoSettings", "engine_body", "mjcf", "initial_state", "run",
            "GRAVITY", "SHORTEST_ARC", "IMPULSE_STEP", "SETTING_RANGES"]
@@ -269,7 +269,7 @@ def initial_state(body: Body, x0, u0, momentum: float,
 
 
 def _step_grid(plan, timestep: float):
-    """Steps (h, u_ref for the servo, joint acceleration, switch side, jump) landing on every switch.
+    """Steps (h, servo u_ref, joint acceleration, switch side, jump) landing on every switch.
 
     The step just before and the step just after each switch have the same
     length, so the impulse can be split symmetrically about the switch. On an
