@@ -16,7 +16,7 @@ out.mkdir(parents=True, exist_ok=True)
 body = somersault.Body.nam2003()
 plan = somersault.plan(body, x0=(-0.5, 0.0, -math.pi / 2), target=(0.0, 0.0, 2.5 * math.pi),
                        u_max=4.0, momentum=70.0)
-result = somersault.simulate(body, plan.x0, plan, momentum=70.0)
+result = plan.simulate()  # the independent check: somersault.simulate(plan)
 print(f"t1 = {plan.t1:.4f} s, t2 = {plan.t2:.4f} s, T = {plan.T:.4f} s ({plan.sequence})")
 print(f"simulated final error: {abs(result.final_error).max():.1e} rad")
 
