@@ -65,10 +65,6 @@ FROM_THE_FACE = {"__version__"}
 
 #: (importer, imported) → why the edge is still there. Each must still break a rule.
 KNOWN_EDGES: dict[tuple[str, str], str] = {
-    ("somersault.body", "somersault.dynamics"):
-        "Body.inertia_range and Body.reaction_bound (cached per body) call "
-        "dynamics.inertia_bounds and dynamics.reaction_bound; quadrature, dive, "
-        "planners.time_optimal, verification.mujoco_engine and their tests read them off Body",
     ("somersault.planners._motion", "somersault.verification"):
         "Plan.verify() imports verification.verify when called: a convenience method that "
         "calls up a layer, as DataFrame.plot calls pandas' plotting layer",

@@ -171,7 +171,7 @@ def test_the_reaction_bound_is_the_largest_reaction_of_any_posture(body):
     within the bound (|γ2 u1 + γ3 u2| is largest at the corners u = (±u_m, ±u_m)).
     """
     bound = reaction_bound(body)
-    assert body.reaction_bound == pytest.approx(bound, rel=1e-14)
+    assert reaction_bound(body) is bound  # computed once per body
     grid = np.linspace(-np.pi, np.pi, 721)
     p1, p2 = np.meshgrid(grid, grid)
     _, g2, g3 = momentum_map(body, p1, p2, 0.0)

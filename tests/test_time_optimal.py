@@ -14,7 +14,7 @@ import somersault
 from somersault import (InvalidInputError, NoDriftError, OptimizationError, SomersaultError,
                         UnreachableTargetError, plan, simulate, verify)
 from somersault.cli import main
-from somersault.dynamics import body_rate
+from somersault.dynamics import body_rate, reaction_bound
 from somersault.figures import plot_comparison
 from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import (LONGEST_MOTION, Transcription, TranscriptionError,
@@ -231,7 +231,7 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     # A target angle 1e5 rad away: the body turns at most |P0| / I_min + u_max · max(|γ2| +
     # |γ3|) = 11.87 rad/s (the bound with its 1 % margin), so any motion lasts 8424 s.
     # Refused before any solve (it ran for minutes); with modulo_2pi the angle is free.
-    fastest = 70.0 / nam2003.inertia_range[0] + 4.0 * nam2003.reaction_bound * 1.01
+    fastest = 70.0 / nam2003.inertia_range[0] + 4.0 * reaction_bound(nam2003) * 1.01
     with pytest.raises(InvalidInputError, match=r"its body needs at least 8.42e\+03 s to turn "
                        r"1e\+05 rad, at most 11.87 rad/s") as info:
         plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 1e5), u_max=4.0, momentum=70.0,
@@ -362,7 +362,7 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
     assert shifted.turns >= 1
     t = np.linspace(0.0, shifted.T, 200)
     x, u = shifted.x(t), shifted.u(t)
-    slowest = 70.0 / nam2003.inertia_range[1] - 2.0 * nam2003.reaction_bound
+    slowest = 70.0 / nam2003.inertia_range[1] - 2.0 * reaction_bound(nam2003)
     assert np.min(body_rate(nam2003, x, u, 70.0)) >= slowest
     with pytest.raises(UnreachableTargetError, match="its joints need >= 2 s to reach the "
                        "target's posture, in which the body turns >= 4.065 rad backwards, past "

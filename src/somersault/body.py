@@ -2,7 +2,7 @@ r"""Body (the bottom layer): the three-link planar body's parameters, presets an
 
 It imports only the package's helpers (errors, input checks, the namespace)
 and, lazily, :mod:`somersault.dynamics` for the two bounds over all postures
-cached on a body (:attr:`Body.inertia_range`, :attr:`Body.reaction_bound`).
+cached on a body (:attr:`Body.inertia_range`).
 """
 
 from __future__ import annotations
@@ -204,21 +204,29 @@ class Body:
     def inertia_range(self) -> tuple[float, float]:
         """Smallest and largest moment of inertia about the system CG over all postures (kg·m²).
 
-        See :func:`somersault.dynamics.inertia_bounds`; computed once per body.
+        The total inertia is ``(m0 Ja + a(ψ)) / m0`` (Appendix I). Its maximum
+        is at ψ = (0, 0) (all k are positive); its minimum is found on a grid
+        over the torus and polished with a local minimiser. The ratio of the
+        two tells how close the integrand of eq. (2) comes to a pole, which
+        sets the quadrature's panel width. Computed once per body.
         """
-        from .dynamics import inertia_bounds  # the model's functions build on this class
+        from scipy.optimize import minimize  # noqa: PLC0415  (imported when used)
 
-        return inertia_bounds(self)
+        k = self.coefficients
+        a0, a1, a2, a3 = k.matrix[0].tolist()
+        grid = np.linspace(-np.pi, np.pi, 73)
+        psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
+        a = a0 + a1 * np.cos(psi1) + a2 * np.cos(psi2) + a3 * np.cos(psi1 - psi2)
+        index = np.unravel_index(np.argmin(a), a.shape)
 
-    @cached_property
-    def reaction_bound(self) -> float:
-        """The largest |γ2| + |γ3| of eq. (2) over all postures (dimensionless).
+        def a_of(psi) -> float:  # a(ψ) on plain floats, for the polish
+            psi1, psi2 = float(psi[0]), float(psi[1])
+            return a0 + a1 * math.cos(psi1) + a2 * math.cos(psi2) + a3 * math.cos(psi1 - psi2)
 
-        See :func:`somersault.dynamics.reaction_bound`; computed once per body.
-        """
-        from .dynamics import reaction_bound  # the model's functions build on this class
-
-        return reaction_bound(self)
+        polished = minimize(a_of, [psi1[index], psi2[index]], method="Nelder-Mead",
+                            options={"xatol": 1e-10, "fatol": 1e-14})
+        a_min = min(float(a[index]), float(polished.fun))
+        return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + k.a_max) / k.m0)
 
     @property
     def total_mass(self) -> float:

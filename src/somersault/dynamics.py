@@ -22,6 +22,7 @@ simulation and every planner go through these two functions.
 
 from __future__ import annotations
 
+import functools
 import math
 from types import ModuleType
 from typing import Callable
@@ -225,40 +226,20 @@ def momentum_from_rates(body: Body, x: ArrayLike, x_dot: ArrayLike) -> NDArray:
 def inertia_bounds(body: Body) -> tuple[float, float]:
     """Smallest and largest moment of inertia about the system CG over all postures (kg·m²).
 
-    The total inertia is ``(m0 Ja + a(ψ)) / m0``. Its maximum is at ψ = (0, 0)
-    (all k are positive); its minimum is found on a grid over the torus and
-    polished with a local minimiser. The ratio of the two tells how close the
-    integrand of eq. (2) comes to a pole, which sets the quadrature's panel
-    width in :func:`somersault.quadrature.body_rotation`. Cached per body as
-    :attr:`Body.inertia_range`.
+    :attr:`Body.inertia_range`, which computes it once per body.
     """
-    from scipy.optimize import minimize  # noqa: PLC0415  (imported when used)
-    k = body.coefficients
-    grid = np.linspace(-np.pi, np.pi, 73)
-    psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
-    a, _, _ = inertia_terms(body, psi1, psi2)
-    index = np.unravel_index(np.argmin(a), a.shape)
-    start = np.array([psi1[index], psi2[index]])
-    a0, a1, a2, a3 = k.matrix[0].tolist()
-
-    def a_of(psi: NDArray) -> float:  # the first row of inertia_terms, on plain floats
-        psi1, psi2 = float(psi[0]), float(psi[1])
-        return a0 + a1 * math.cos(psi1) + a2 * math.cos(psi2) + a3 * math.cos(psi1 - psi2)
-
-    polished = minimize(a_of, start, method="Nelder-Mead",
-                        options={"xatol": 1e-10, "fatol": 1e-14})
-    a_min = min(float(a[index]), float(polished.fun))
-    return ((k.m0 * k.Ja + a_min) / k.m0, (k.m0 * k.Ja + k.a_max) / k.m0)
+    return body.inertia_range
 
 
+@functools.lru_cache(maxsize=64)
 def reaction_bound(body: Body) -> float:
     """The largest |γ2| + |γ3| of eq. (2) over all postures (dimensionless).
 
     With |ψ̇i| <= u_m the limbs' motion turns the body at most u_m times this
     (rad/s), against a drift γ1 = P0 / I(ψ) of at least |P0| / I_max. Found on
     a periodic 120 × 120 grid over the torus, each of its (at most eight
-    largest) local maxima polished by a local maximiser (Nelder–Mead). Cached
-    per body as :attr:`Body.reaction_bound`.
+    largest) local maxima polished by a local maximiser (Nelder–Mead).
+    Cached: computed once per body (of the last 64).
     """
     from scipy.optimize import minimize  # noqa: PLC0415  (imported when used)
     q = momentum_map_coefficients(body, 0.0)

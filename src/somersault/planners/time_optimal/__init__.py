@@ -90,6 +90,7 @@ from ...body import Body
 from ...controls import Arc, evaluate_arcs
 from ...errors import (MODULO_2PI_HINT, InvalidInputError, OptimizationError, SomersaultError,
                        UnreachableTargetError)
+from ...dynamics import reaction_bound
 from ...quadrature import body_rotation
 from .._motion import Plan
 from .._registry import register
@@ -523,7 +524,7 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
     working problem (``u_max / scale``, see :data:`DIRECT_SPEEDS`): the
     joints' travel over u_max, or (without ``modulo_2pi``) the target angle
     over the fastest the body can turn, |P0| / I_min + u_max · max(|γ2| + |γ3|)
-    (:attr:`~somersault.Body.reaction_bound`, times :data:`REACTION_MARGIN`).
+    (:func:`~somersault.dynamics.reaction_bound`, times :data:`REACTION_MARGIN`).
     """
     if u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", u_max,
@@ -555,7 +556,7 @@ def _joint_travel(x0, target) -> float:
 
 def _limbs_rate(body: Body, u_max: float) -> float:
     """rad/s: the most the limbs can turn the body, u_max · max(|γ2| + |γ3|), 1 % added."""
-    return u_max * body.reaction_bound * REACTION_MARGIN
+    return u_max * reaction_bound(body) * REACTION_MARGIN
 
 
 def _duration(work: float, u_max: float, scale: float) -> str:
@@ -567,7 +568,7 @@ def _duration(work: float, u_max: float, scale: float) -> str:
 
 
 REACTION_MARGIN = 1.01
-"""The factor on :attr:`~somersault.Body.reaction_bound` in :func:`_check_drift_reach`.
+"""The factor on :func:`~somersault.dynamics.reaction_bound` in :func:`_check_drift_reach`.
 
 The bound is a maximum found on a grid and polished; the factor keeps a
 peak between grid points from making a reachable target look out of reach."""
