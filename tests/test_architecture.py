@@ -68,9 +68,6 @@ KNOWN_EDGES: dict[tuple[str, str], str] = {
     ("somersault.planners._motion", "somersault.verification"):
         "Plan.verify() imports verification.verify when called: a convenience method that "
         "calls up a layer, as DataFrame.plot calls pandas' plotting layer",
-    ("somersault.planners.time_optimal.pontryagin", "somersault.planners.time_optimal"):
-        "type-only import of TimeOptimalPlan from the package's __init__, which imports "
-        "pontryagin: gone once the result class has a module of its own",
 }
 
 

@@ -14,6 +14,7 @@ import somersault
 from somersault import (InvalidInputError, NoDriftError, OptimizationError, SomersaultError,
                         UnreachableTargetError, plan, simulate, verify)
 from somersault.cli import main
+from somersault.cli.status import EXIT_FAILED
 from somersault.dynamics import body_rate, reaction_bound
 from somersault.figures import plot_comparison
 from somersault.paper import EXAMPLE
@@ -217,7 +218,7 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
     with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad, and"):
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=0.0, method="time-optimal")
-    from somersault.planners.time_optimal import _check_scale, working_scale
+    from somersault.planners.time_optimal.guards import _check_scale, working_scale
 
     def check(target, u_max, momentum=70.0, modulo_2pi=False):
         _check_scale(nam2003, (0.0, 0.0, 0.0), target, u_max, momentum, working_scale(u_max),
@@ -371,7 +372,7 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
              method="time-optimal")
     # At the edge: 2 rad of travel at 1 rad/s carries the body >= 4.065 rad the drift's
     # way; a target 4.06 rad that way is refused, one 4.07 rad away is left to the solvers.
-    from somersault.planners.time_optimal import _check_drift_reach
+    from somersault.planners.time_optimal.guards import _check_drift_reach
 
     with pytest.raises(UnreachableTargetError):
         _check_drift_reach(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -4.06), 1.0, -70.0)
@@ -1081,7 +1082,7 @@ def test_without_casadi_the_message_names_the_extra():
             f"sys.exit(main(['plan', '--method', 'time-optimal', *{PAPER_ARGS!r}]))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=False)
-    assert result.returncode == 2
+    assert result.returncode == EXIT_FAILED  # a computation that could not run, not a usage error
     assert "'optimal' extra" in result.stderr and result.stderr.count("\n") == 1
 
 

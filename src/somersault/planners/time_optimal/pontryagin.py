@@ -1,18 +1,16 @@
-"""The check of a motion against Pontryagin's first-order conditions."""
+"""Planners layer, time-optimal method: the check against Pontryagin's first-order conditions."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..._namespace import public_dir
+from .._motion import Plan
 from ..casadi_model import NumericFunction, serialized, symbolic_model
-
-if TYPE_CHECKING:  # pragma: no cover
-    from . import TimeOptimalPlan
 
 __all__ = ["PontryaginCheck", "pontryagin_check"]
 
@@ -89,7 +87,7 @@ SAMPLES_PER_ARC = 21
 
 
 @serialized
-def pontryagin_check(plan: TimeOptimalPlan, terminal_multipliers=(0.0, 0.0, 0.0),
+def pontryagin_check(plan: Plan, terminal_multipliers=(0.0, 0.0, 0.0),
                      entry_multipliers=(), *, tolerance: float = 1e-5) -> PontryaginCheck:
     """Fit the costate to the first-order conditions and test them (see PontryaginCheck)."""
     from scipy.integrate import solve_ivp  # noqa: PLC0415  (imported when used)

@@ -1,0 +1,395 @@
+"""Planners layer, time-optimal method: the pipeline from basin search to landed motion."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..._namespace import public_dir
+from ..._validation import ANGLE_LIMIT, integer_option
+from ...body import Body
+from ...errors import (MODULO_2PI_HINT, OptimizationError, SomersaultError)
+from .._registry import register
+from ..casadi_model import serialized, symbolic_model
+from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
+                         refine_without_blips, sub_arcs)
+from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
+                        structure_text)
+from .transcription import Transcription, TranscriptionError, transcribe
+from .guards import LONGEST_MOTION, _check_drift_reach, _check_scale, _duration, working_scale
+from .result import TimeOptimalPlan, _at_target
+
+__all__ = ["plan_time_optimal", "SIMULATION_TOLERANCE", "SLOWER_TOLERANCE", "FINE_INTERVAL",
+           "COARSE_INTERVAL", "BASIN_SEARCH"]
+
+
+_TWO_PI = 2.0 * math.pi
+
+logger = logging.getLogger("somersault.time_optimal")
+
+
+SIMULATION_TOLERANCE = 1e-7
+"""rad: the largest final error, by independent simulation, of a returned motion."""
+
+
+SLOWER_TOLERANCE = 1e-4
+"""Relative: a refined motion this much slower than its transcription is still returned.
+
+Beyond it the method raises :class:`OptimizationError`: the structure read
+off the grid misses an arc."""
+FINE_INTERVAL = 0.02
+"""s: the longest interval of the transcription whose structure is refined."""
+
+COARSE_INTERVAL = 0.2
+"""s: the longest interval of the multi-start transcription that picks the basin."""
+
+BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
+"""Settings of every transcription that picks the basin (not the fine one).
+
+It only has to pick the basin, so a loose tolerance will do; its intervals
+are long (~0.1 s), so two RK4 steps each."""
+
+
+def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
+                     modulo_2pi: bool) -> list[int]:
+    """Whole turns to add to the target angle and try (just 0 without ``modulo_2pi``).
+
+    Those that bring the target within a turn or two of the start, and those
+    around the two-switch plan's own choice (which knows how far the drift
+    carries the body while the joints travel).
+    """
+    if not modulo_2pi:
+        return [0]
+    centre = math.floor((x0[2] - target[2]) / _TWO_PI)
+    candidates = {centre - 1, centre, centre + 1, centre + 2}
+    try:
+        from ..bang_bang import plan_bang_bang  # noqa: PLC0415  (a sibling method)
+
+        two_switch = plan_bang_bang(body, tuple(x0), tuple(target), u_max=u_max,
+                                    momentum=momentum, modulo_2pi=True)
+        candidates |= {two_switch.turns - 1, two_switch.turns, two_switch.turns + 1}
+    except SomersaultError:
+        pass
+    return sorted(candidates)
+
+
+@register("time-optimal")
+@serialized
+def plan_time_optimal(body: Body, x0: tuple[float, float, float],
+                      target: tuple[float, float, float], *, u_max: float, momentum: float,
+                      modulo_2pi: bool = False, intervals: int = 8,
+                      fine_intervals: int = 120, seed: int = 0) -> TimeOptimalPlan:
+    """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
+
+    Parameters
+    ----------
+    intervals : int
+        Intervals of the coarse multi-start transcription that picks the best
+        local optimum (default 8; 4 to 2000). A motion longer than
+        ``intervals`` × :data:`COARSE_INTERVAL` gets up to two more
+        multi-starts, on three times as many intervals and on intervals of at
+        most :data:`COARSE_INTERVAL` (at most 2000), and the fastest answer on
+        the finest of these grids is kept.
+    fine_intervals : int
+        Intervals of the transcription, warm-started from the coarse one,
+        whose switching structure is refined (default 120, more for motions
+        longer than 120 × :data:`FINE_INTERVAL`; 4 to 5000).
+    seed : int
+        Seed of its random initial guesses, >= 0.
+
+    Raises
+    ------
+    UnreachableTargetError
+        Without ``modulo_2pi``, a target angle the drift provably carries the
+        body past whatever the limbs do (:func:`_check_drift_reach`).
+    InvalidInputError
+        An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`;
+        a target so far that any motion to it lasts longer than
+        :data:`LONGEST_MOTION` in the working problem (see
+        :data:`DIRECT_SPEEDS`): the joints' travel, or without
+        ``modulo_2pi`` the turn of the body at its fastest.
+    OptimizationError
+        No convergence (with IPOPT's status; if every run of the basin search
+        was locally infeasible, a message that says the target may be out of
+        reach), a basin-search motion longer than :data:`LONGEST_MOTION` in
+        the working problem, or a motion that fails the simulation check.
+    """
+
+    start = time.perf_counter()
+    intervals = integer_option("intervals", intervals, 4, 2000)
+    fine_intervals = integer_option("fine_intervals", fine_intervals, 4, 5000)
+    seed = integer_option("seed", seed, 0)
+    if tuple(x0) == tuple(target):
+        return _at_target(body, x0, momentum, u_max)
+    # Outside DIRECT_SPEEDS the equivalent problem is solved: (u_max, P0) / scale,
+    # its time stretched by scale (γ1 is linear in P0); the answer is landed in
+    # the request's units.
+    scale = working_scale(u_max)
+    if not modulo_2pi:  # before the range guards: a target out of reach at any duration
+        _check_drift_reach(body, x0, target, u_max, momentum)
+    _check_scale(body, x0, target, u_max, momentum, scale, modulo_2pi)
+    u_work, p_work = u_max / scale, momentum / scale
+    model = symbolic_model(body, float(momentum))
+    best = None
+    failures: list[TranscriptionError] = []
+    # Shifts beyond the accepted angles are not tried (the two-switch plan's
+    # choice can be far out where the drift is strong against the joints).
+    shifts = [turns for turns in _candidate_turns(body, x0, target, u_work, p_work, modulo_2pi)
+              if abs(target[2] + _TWO_PI * turns) <= ANGLE_LIMIT]
+    logger.info("time-optimal: basin search on %d intervals, %d whole-turn shift(s) of the "
+                "target", intervals, len(shifts))
+    for turns in shifts:
+        shifted = (target[0], target[1], target[2] + _TWO_PI * turns)
+        if shifted == tuple(x0):  # a whole number of turns away: already there
+            return dataclasses.replace(_at_target(body, x0, momentum, u_max), turns=turns)
+        try:
+            transcription = transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
+                                       intervals=intervals, seed=seed, **BASIN_SEARCH)
+        except TranscriptionError as error:
+            failures.append(error)
+            continue
+        if best is None or transcription.T < best[1].T:
+            best = (turns, transcription, shifted)
+    if best is None:
+        raise _basin_failure(failures, u_max, momentum, modulo_2pi, intervals)
+    turns, coarse, shifted = best
+    if coarse.T > LONGEST_MOTION:
+        raise OptimizationError(
+            f"the basin search's {coarse.intervals}-interval motion lasts "
+            f"{_duration(coarse.T, u_max, scale)}, longer than the {LONGEST_MOTION:g} s the "
+            f"time-optimal method plans on its grids; a motion of many joint cycles may be "
+            f"shorter than so few intervals show (the intervals= option of somersault.plan may "
+            f"find it)")
+    if coarse.T > COARSE_INTERVAL * coarse.intervals:
+        coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
+    # The coarse grid finds the best basin; a finer one started from it resolves
+    # short arcs (singular arcs of a few hundredths of a second) for the structure.
+    fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
+    logger.info("time-optimal: refining the switching structure on %d intervals", fine)
+    coarse_in_request_units = _in_request_units(coarse, scale)
+    failures: list[str] = []
+    slower = None  # the best motion that lands but is slower than its transcription
+    for attempt in range(2):
+        # Attempt 2 reads the structure off a grid twice as fine, for arcs
+        # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
+        working = transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
+                             intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
+        structure = detect_structure(working, u_work)
+        transcription = _in_request_units(working, scale)
+        for refined in _refinements(body, x0, shifted, structure, working, u_work, p_work,
+                                    failures):
+            refined = _in_request_units(refined, scale)
+            candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
+                                       turns, transcription, coarse_in_request_units)
+            if not error <= SIMULATION_TOLERANCE:
+                failures.append(f"the refined motion ({refined.singular} on singular arcs) "
+                                f"fails the simulation check: final error {error:.3e} rad > "
+                                f"{SIMULATION_TOLERANCE:.0e} (IPOPT status {refined.status!r})")
+                continue
+            # A grid can only be slower than the exact answer: a refinement
+            # slower than its own transcription has the wrong structure.
+            if candidate.T <= transcription.T * (1.0 + 1e-6):
+                return dataclasses.replace(candidate, solve_time=time.perf_counter() - start)
+            if slower is None or candidate.T < slower.T:
+                slower = candidate
+            failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
+                            f"{candidate.T:.9g} s) is slower than its transcription "
+                            f"(T = {transcription.T:.9g} s on {transcription.intervals} "
+                            f"intervals)")
+    if slower is not None and slower.T <= slower.transcription.T * (1.0 + SLOWER_TOLERANCE):
+        return dataclasses.replace(slower, solve_time=time.perf_counter() - start)
+    raise OptimizationError("no refinement of the time-optimal structure "
+                            f"{structure_text([k for k, _ in structure])} passed: "
+                            + "; ".join(failures))
+
+
+def _in_request_units(result, scale: float):
+    """A transcription or refinement of the working problem, in the request's units.
+
+    The working problem is the request's with u_max and P0 divided by
+    ``scale`` and its time stretched by ``scale`` (see :data:`DIRECT_SPEEDS`):
+    durations and T divide by it, rates multiply; the states are the same.
+    The refinement's multipliers of the end conditions divide by it, those
+    of the entry conditions by its power 1 + k (``Refined.entry_powers``, from the
+    shooting that builds the conditions).
+    """
+    if scale == 1.0:
+        return result
+    if isinstance(result, Transcription):
+        return dataclasses.replace(result, T=result.T / scale, u=result.u * scale,
+                                   runs=tuple((guess, T / scale, status)
+                                              for guess, T, status in result.runs))
+    return dataclasses.replace(
+        result, durations=result.durations / scale,
+        controls=tuple(None if rates is None else rates * scale for rates in result.controls),
+        terminal_multipliers=result.terminal_multipliers / scale,
+        entry_multipliers=(result.entry_multipliers if not result.entry_multipliers.size
+                           else result.entry_multipliers
+                           / scale ** (1.0 + np.asarray(result.entry_powers))))
+
+
+def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
+                   intervals: int) -> OptimizationError:
+    """The error of a basin search that converged for no whole number of turns.
+
+    If every run of every search was locally infeasible (IPOPT, from each
+    initial guess), the message says that no motion was found and why that
+    need not prove the target out of reach: the basin search's few intervals
+    cannot show a motion of many joint cycles (the falling cat from
+    (0.5, −0.5, 0) plans to θ = 12 but its 8-interval search finds θ = 20
+    infeasible, though three motions of θ = 2, 6 and 12 in a row reach it).
+    Otherwise the searches' statuses.
+    """
+    if failures and all(error.infeasible for error in failures):
+        runs = sum(len(error.runs) for error in failures)
+        hint = "" if modulo_2pi else f"; {MODULO_2PI_HINT}"
+        return OptimizationError(
+            f"no motion within |u| <= u_max = {u_max:g} rad/s at P0 = {momentum:g} kg·m²/s was "
+            f"found: IPOPT finds each of the basin search's {runs} runs on {intervals} "
+            f"intervals locally infeasible. The target may be out of reach, or need more joint "
+            f"cycles than {intervals} intervals can show (the intervals= option of "
+            f"somersault.plan may find it)"
+            f"{hint}")
+    return OptimizationError("; ".join(str(error) for error in failures))
+
+
+def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, seed):
+    """The basin of a motion too long for its few coarse intervals to tell apart.
+
+    The multi-start runs again on three times as many intervals and on
+    intervals of at most :data:`COARSE_INTERVAL` (each at most 2000). No one
+    grid is always right (a finer multi-start can land in a worse basin too),
+    and a coarser grid's T is the more inflated, so each answer is carried
+    onto the finest of the grids (warm-started) and the fastest there is kept.
+    """
+    answers = [coarse]
+    grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
+    for finer in sorted(n for n in grids if n > intervals):
+        try:
+            answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                      intervals=finer, seed=seed, **BASIN_SEARCH))
+        except OptimizationError:
+            pass  # the other grids' answers remain
+    finest = max(answer.intervals for answer in answers)
+    common = [answer for answer in answers if answer.intervals == finest]  # never empty
+    for answer in answers:
+        if answer.intervals < finest:
+            try:
+                common.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                         intervals=finest, warm_start=answer, **BASIN_SEARCH))
+            except OptimizationError:
+                pass  # that basin does not carry over
+    return min(common, key=lambda answer: answer.T)
+
+
+def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):
+    """The plan of a refinement and its independent simulation's largest final error.
+
+    The simulation also gives the state at each arc's start, for the rates
+    there and the plan's dense output (integrated on the singular arcs when
+    first asked for).
+    """
+    from ...simulation import simulate  # noqa: PLC0415  (the independent check)
+
+    arcs = provisional_arcs(model, refined, u_max)
+    boundaries = np.array([arc.t_start for arc in arcs] + [arcs[-1].t_end])
+    simulation = simulate(body, x0, SimpleNamespace(arcs=arcs), momentum=momentum,
+                          target=target, t_eval=boundaries)
+    starts = simulation.x[np.searchsorted(simulation.t, boundaries[:-1])]
+    arcs, pieces = build_arcs(body, arcs, starts, momentum)
+    plan = TimeOptimalPlan(
+        body=body, x0=tuple(x0), target=tuple(target), momentum=momentum, u_max=u_max,
+        T=float(sum(arc.duration for arc in arcs)), arcs=arcs, turns=turns,
+        transcription=transcription, coarse_transcription=coarse,
+        refinement_status=refined.status,
+        singular_arcs=refined.singular if any(
+            "singular" in a.kind or "0" in a.kind for a in arcs) else "none",
+        terminal_multipliers=refined.terminal_multipliers,
+        entry_multipliers=refined.entry_multipliers, final_error=simulation.final_error,
+        solve_time=0.0, trajectory=pieces)
+    return plan, float(np.max(np.abs(simulation.final_error)))
+
+
+def _refinements(body, x0, target, structure, transcription, u_max, momentum, failures):
+    """Refined answers to try, best first (a generator; failures are collected).
+
+    First, for a structure with doubly singular arcs (and momentum), the exact
+    refinement with them read as rests. Then, for a structure with blips
+    (:func:`~.refinement.blips`), the exact refinement without them, if none
+    proves wanted (:func:`~.refinement.refine_without_blips`). Then the
+    exact switching-time refinement (the singular-arc law on singular arcs)
+    of the whole structure. Then, if more are asked for, the structured
+    transcription (free arc durations, piecewise constant rates on the
+    singular arcs), and the exact refinement once more on the structure read
+    off its answer.
+    """
+    if momentum != 0.0 and any(kinds == ("S", "S") for kinds, _ in structure):
+        # Both joints singular can be the tuck held at a stationary point of γ1,
+        # where the doubly singular law stops both joints; the grid rings around
+        # such a rest (rates of alternating sign) and hides it. Read as a rest,
+        # its refinement converges where the moving reading can wander (1.5
+        # somersaults at P0 +78, the benchmark's one case with such an arc: 0.16 s
+        # against 100 iterations and a fallback). Its answer must pass the same
+        # checks as any other: if it is slower than the grid's own answer, the
+        # moving reading is refined next.
+        # Without momentum γ1 ≡ 0: the law already rests, and the rest's entry
+        # conditions (∇γ1 = 0) would be void.
+        rest = merged([[("0", "0") if kinds == ("S", "S") else kinds, duration]
+                       for kinds, duration in structure])
+        try:
+            law = refine(body, x0, target, [tuple(arc) for arc in rest], u_max=u_max,
+                         momentum=momentum)
+            yield dataclasses.replace(law, status=f"{law.status}; the doubly singular arcs "
+                                      "read as rests")
+        except OptimizationError as error:
+            failures.append(f"read as rests: {error}")
+    entered = rest_entered_singular(structure, transcription, u_max)
+    if entered is not None:
+        try:
+            law = refine(body, x0, target, entered, u_max=u_max, momentum=momentum)
+            yield dataclasses.replace(law, status=f"{law.status}; a rest entered along a "
+                                      "singular arc")
+        except OptimizationError as error:
+            failures.append(f"a rest entered along a singular arc: {error}")
+    try:
+        without = refine_without_blips(body, x0, target, structure,
+                                       transcription.T / transcription.intervals,
+                                       u_max=u_max, momentum=momentum)
+        if without is not None:
+            yield without
+    except OptimizationError as error:
+        failures.append(f"without its blips: {error}")
+    try:
+        yield refine(body, x0, target, structure, u_max=u_max, momentum=momentum)
+    except OptimizationError as error:
+        failures.append(str(error))
+    try:
+        piecewise = refine_piecewise(body, x0, target, structure, transcription, u_max=u_max,
+                                     momentum=momentum)
+    except OptimizationError as error:
+        failures.append(str(error))
+        return
+    # The structure again, from the structured transcription's own rates: it
+    # resolves what the uniform grid blurred (a short bang arc at the end, a
+    # singular arc that is really a rest).
+    sub = sub_arcs(piecewise, u_max)
+    edges = np.concatenate([[0.0], np.cumsum([duration for _, duration, _, _ in sub])])
+    polished = [(kinds, duration) for kinds, duration in
+                structure_of(edges, np.array([rates for _, _, _, rates in sub]), u_max)
+                if duration > 1e-6]
+    if [k for k, _ in polished] != [k for k, _ in structure]:
+        try:
+            law = refine(body, x0, target, polished, u_max=u_max, momentum=momentum)
+            if law.durations.sum() <= piecewise.durations.sum() * (1 + 1e-9):
+                yield law
+        except OptimizationError as error:
+            failures.append(str(error))
+    yield piecewise
+
+
+__dir__ = public_dir(__all__)
