@@ -203,6 +203,7 @@ def rk4(rhs, state, h, steps: int = 1):
 
 @lru_cache(maxsize=32)
 def symbolic_model(body: Body, momentum: float) -> SymbolicModel:
+    """The model's CasADi functions for this body and P0 (kg·m²/s), built once per pair."""
     ca = casadi_module()
     q = momentum_map_coefficients(body, momentum)
     psi = ca.SX.sym("psi", 2)
