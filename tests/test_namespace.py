@@ -8,16 +8,17 @@ import sys
 
 import pytest
 
-PUBLIC_MODULES = [
-    "somersault.body", "somersault.dynamics", "somersault.kinematics", "somersault.reduced",
-    "somersault.quadrature", "somersault.controls", "somersault.simulation", "somersault.errors",
-    "somersault.planners", "somersault.planners.bang_bang", "somersault.planners.min_effort",
-    "somersault.planners.time_optimal", "somersault.planners.time_optimal.transcription",
-    "somersault.planners.time_optimal.refinement", "somersault.planners.time_optimal.structure",
-    "somersault.planners.time_optimal.pontryagin", "somersault.dive", "somersault.figures",
-    "somersault.animation", "somersault.report", "somersault.paper", "somersault.verification",
-    "somersault.verification.mujoco_engine", "somersault.cli",
-]
+def _public_modules() -> list[str]:
+    """Every module of the package whose name has no leading underscore (found, not listed)."""
+    import pkgutil
+
+    import somersault
+
+    return sorted(info.name for info in pkgutil.walk_packages(somersault.__path__, "somersault.")
+                  if not any(part.startswith("_") for part in info.name.split(".")))
+
+
+PUBLIC_MODULES = _public_modules()
 
 
 @pytest.mark.parametrize("name", PUBLIC_MODULES)
