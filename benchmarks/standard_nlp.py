@@ -18,7 +18,7 @@ import numpy as np
 
 from somersault.dynamics import momentum_map_coefficients
 from somersault.planners import casadi_model
-from somersault.planners.time_optimal import refinement, transcription
+from somersault.planners.time_optimal import arcs, transcription
 from somersault.planners.time_optimal.transcription import (_best_run, _bounds, _candidates,
                                                             _gap_constraints, _ipopt_options,
                                                             _ipopt_run, _rk4_interval)
@@ -77,6 +77,6 @@ def transcribe_standard(body, x0, target, *, u_max: float, momentum: float, inte
 
 def forget_bodies() -> None:
     """Clear the per-body caches of the time-optimal method (the basin search's NLP stays)."""
-    for cache in (casadi_model.symbolic_model, casadi_model.arc_functions, refinement.arc_law,
+    for cache in (casadi_model.symbolic_model, casadi_model.arc_functions, arcs.arc_law,
                   transcription._stagewise_solver):
         cache.cache_clear()

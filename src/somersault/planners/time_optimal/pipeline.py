@@ -16,8 +16,8 @@ from ...body import Body
 from ...errors import (MODULO_2PI_HINT, OptimizationError, SomersaultError)
 from .._registry import register
 from ..casadi_model import serialized, symbolic_model
-from .refinement import (build_arcs, provisional_arcs, refine, refine_piecewise,
-                         refine_without_blips, sub_arcs)
+from .arcs import build_arcs, provisional_arcs, sub_arcs
+from .refinement import refine, refine_piecewise, refine_without_blips
 from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
                         structure_text)
 from .transcription import Transcription, TranscriptionError, transcribe
