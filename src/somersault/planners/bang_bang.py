@@ -434,7 +434,7 @@ def _speed_samples(body: Body, x0, target, u_max: float, momentum: float,
 
 def two_switch_range(body: Body, x0, target, *, u_max: float,
                      momentum: float) -> tuple[float, float]:
-    """The final times the two-switch plan reaches with joint speeds from 0.1 % to 100 % of u_max (s).
+    """The final times (s) of the two-switch plan at joint speeds from 0.1 % to 100 % of u_max.
 
     The smallest and largest T over :data:`SPEED_GRID`, with the extrema of T
     between grid points refined (T is not monotone in the speed, and a target

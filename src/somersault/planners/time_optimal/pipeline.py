@@ -332,9 +332,8 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
         # Both joints singular can be the tuck held at a stationary point of γ1,
         # where the doubly singular law stops both joints; the grid rings around
         # such a rest (rates of alternating sign) and hides it. Read as a rest,
-        # its refinement converges where the moving reading can wander (1.5
-        # somersaults at P0 +78, the benchmark's one case with such an arc: 0.16 s
-        # against 100 iterations and a fallback). Its answer must pass the same
+        # its refinement converges where the moving reading can wander (to its
+        # iteration limit, then a fallback). Its answer must pass the same
         # checks as any other: if it is slower than the grid's own answer, the
         # moving reading is refined next.
         # Without momentum γ1 ≡ 0: the law already rests, and the rest's entry

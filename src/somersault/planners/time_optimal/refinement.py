@@ -156,9 +156,8 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
             # A stalled solve is projected; if that fails too (the iterate is
             # far from the constraints, or the projection breaks the rate
             # bound), the structure is most likely wrong and the caller's
-            # structured transcription takes over (no bounded retry: on the
-            # one benchmark case where it arises it found the same answer
-            # more slowly).
+            # structured transcription takes over (a bounded retry would
+            # find the same answer, more slowly).
             why = ""
             projected = None
             if status == "Maximum_Iterations_Exceeded" and not held:
@@ -179,10 +178,10 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
         # After the unbounded pass, the bounded one starts again from the
         # grid's durations, whose rates kept the bound (that is why it came
         # first): the unbounded answer may have run far along a direction the
-        # bound forbids (1 somersault at P0 +62 of the further dives: a 75 ms
-        # arc shrunk to nothing, the rates at 1.31 u_max; from there 92
-        # iterations, from the grid's 28, T 4e-12 s lower). After the pass
-        # with the ends' bounds, its answer is the better start.
+        # bound forbids (an arc shrunk to nothing, the rates well past u_max),
+        # from where the bounded pass needs several times the iterations it
+        # needs from the grid. After the pass with the ends' bounds, its answer
+        # is the better start.
         if bounds == "ends":
             guess = found
     _check_rests(durations, drift_gradients, found, kinds)
@@ -254,9 +253,9 @@ def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: floa
             # {0, π}, where every first derivative of γ does). Along the curve
             # ∇γ1 = 0 is then one condition, not two: imposing both makes the
             # constraints' Jacobian singular at the answer, and IPOPT creeps to
-            # its acceptable level (20-60 iterations on the benchmark's two
-            # rests against 7-11). Kept: γ1 stationary along the arriving path,
-            # ∇γ1 · ψ̇ = 0, whose rate ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
+            # its acceptable level in several times the iterations. Kept: γ1
+            # stationary along the arriving path, ∇γ1 · ψ̇ = 0, whose rate
+            # ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
             entry.append(gradient if came_with is None else ca.dot(gradient, came_with))
             entry_powers += [1, 1] if came_with is None else [2]
             if came_with is not None:
@@ -307,15 +306,14 @@ def blips(structure, interval: float) -> list[int]:
     sides, differently. A short arc between switches of two different joints
     (joint 1 switches, then joint 2 enters its singular arc) is not one: its
     length is set by two switching functions of their own, as in any
-    chattering structure. On the benchmark's 21 dives and its 30 further ones
-    each short arc of that kind was wanted (held at zero: an insertion
-    derivative of −2e-3 to −2e-2 and T 1e-5 to 1.4e-4 s longer, or no
-    convergence) or could not be dropped (too few arcs left for the end
-    conditions). A bang arc beside a rest is never a blip (both joints
-    change across it), and neither are two short arcs side by side (S → + →
-    − → S): held at zero together they would leave two arcs of one kind in a
-    row, the second's entry condition a repeat of the first's, and their
-    multipliers would mean nothing.
+    chattering structure. Such an arc is wanted (held at zero, its insertion
+    derivative is negative and T longer, or the refinement does not converge)
+    or cannot be dropped (too few arcs left for the end conditions). A bang
+    arc beside a rest is never a blip (both joints change across it), and
+    neither are two short arcs side by side (S → + → − → S): held at zero
+    together they would leave two arcs of one kind in a row, the second's
+    entry condition a repeat of the first's, and their multipliers would mean
+    nothing.
     """
     kinds = [kind for kind, _ in structure]
     found = []

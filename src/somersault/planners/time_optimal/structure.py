@@ -129,11 +129,10 @@ def rest_entered_singular(structure, transcription: Transcription, u_max: float,
     arc is reached with both joints at their bounds up to the last moment.
     When the grid shows one joint leaving its bound before the other, the
     answer may enter the rest along that joint's singular curve (at γ's
-    symmetric postures, where the benchmark's rests are, ∇γ1 and the curl
-    both vanish, so the rest point lies on every singular curve), on an arc
-    shorter than the few intervals :func:`structure_of` absorbs into a
-    neighbour (2 somersaults at P0 −148 of the benchmark: 15 ms, two
-    intervals of its grid). Such an arc is inserted, its initial duration the
+    symmetric postures, where rests are found, ∇γ1 and the curl both vanish,
+    so the rest point lies on every singular curve), on an arc shorter than
+    the few intervals :func:`structure_of` absorbs into a neighbour (two
+    intervals of the grid, say). Such an arc is inserted, its initial duration the
     time from the first joint leaving its bound to the rest.
 
     Returns
