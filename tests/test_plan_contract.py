@@ -10,14 +10,17 @@ import pytest
 
 from somersault import Body, InvalidInputError, Plan, plan, simulate, verify
 from somersault.controls import Arc
+from somersault.dive import Dive, Flight, plan_dive
 
 X0, TARGET = (-0.5, 0.0, -math.pi / 2), (0.0, 0.0, 2.5 * math.pi)
 COMMON = ("method", "T", "x0", "target", "turns", "momentum", "u_max", "arcs")
 
 
-@pytest.fixture(scope="module", params=["bang-bang", "min-effort", "time-optimal"])
+@pytest.fixture(scope="module", params=["bang-bang", "min-effort", "time-optimal", "dive"])
 def any_plan(request):
     body = Body.nam2003()
+    if request.param == "dive":  # the paper's dive off 10 m, at reduced joint speed
+        return plan_dive(Dive(body, 70.0, 4.0, Flight(takeoff_velocity=6.0, drop=10.0)))
     if request.param == "min-effort":
         return plan(body, X0, TARGET, u_max=4.0, momentum=70.0, method="min-effort",
                     final_time=2.0, intervals=30)
@@ -67,7 +70,10 @@ def test_verify_takes_the_plan_alone():
     two_switch = plan(Body.nam2003(), X0, TARGET, u_max=4.0, momentum=70.0)
     alone, spelled_out = two_switch.verify(), verify(two_switch.body, two_switch)
     np.testing.assert_allclose(alone.final_error, spelled_out.final_error, rtol=0, atol=1e-12)
-    assert alone.theta_error <= 2e-5
+    assert abs(alone.theta_error) <= 2e-5
+    for by_name in (verify(plan=two_switch), verify(two_switch.body, plan=two_switch),
+                    verify(body=two_switch.body, plan=two_switch)):
+        np.testing.assert_allclose(by_name.final_error, alone.final_error, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("call, field", [
@@ -76,7 +82,8 @@ def test_verify_takes_the_plan_alone():
     (lambda p: simulate(p.body, p.x0, p), "momentum"),
     (lambda p: simulate(p.body, control=p, momentum=70.0), "x0"),
     (lambda p: simulate("a plan"), "body"),
-    (lambda p: verify(p, p), "args"),
+    (lambda p: verify(p, p), "body"),
+    (lambda p: verify(p.body, p, p), "args"),
     (lambda p: verify(Body.nam2003(), "a plan"), "plan"),
     (lambda p: verify(Body(M=50.0, m1=10.0, m2=20.0, l1=0.5, l2=0.5, r=0.3, J=1.0, J1=0.3,
                            J2=0.6), p), "body"),

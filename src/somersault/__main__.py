@@ -1,4 +1,4 @@
-"""``python -m somersault``: the same as the ``somersault`` command."""
+"""Command line (the top layer): ``python -m somersault``, the ``somersault`` command."""
 
 import sys
 

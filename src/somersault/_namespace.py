@@ -1,4 +1,4 @@
-"""What ``dir()`` shows of a public module: its public names, not the modules it imports."""
+"""Body layer (its helpers): what ``dir()`` shows of a public module, its public names."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Files that appear whole or not at all.
+"""Body layer (its helpers): files that appear whole or not at all.
 
 Every file the presentation layer writes (figures, animations, the report) is
 first written under a temporary name in the same folder and renamed into place

@@ -1,4 +1,4 @@
-"""Small argument checks shared by the public functions.
+"""Body layer (its helpers): small argument checks shared by the public functions.
 
 They work on plain Python floats (``math``), not NumPy, because they sit on
 the planner's hot path; each error names the field and the value.

@@ -160,7 +160,7 @@ def _scene(plan, flight, t: NDArray, x: NDArray) -> DiveScene:
 
 def _simulated(plan, times: NDArray) -> tuple[NDArray, NDArray]:
     """The motion simulated at ``times``, each time once: (t (K,), x (K, 3))."""
-    result = simulate(plan.body, plan.x0, plan, momentum=plan.momentum, t_eval=times)
+    result = simulate(plan, t_eval=times)
     _, first = np.unique(result.t, return_index=True)
     return result.t[first], result.x[first]
 

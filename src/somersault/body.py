@@ -1,8 +1,8 @@
 r"""Body (the bottom layer): the three-link planar body's parameters, presets and body files.
 
-It imports only the package's helpers (errors, input checks, the namespace)
-and, lazily, :mod:`somersault.dynamics` for the two bounds over all postures
-cached on a body (:attr:`Body.inertia_range`).
+It imports only the package's helpers (errors, input checks, the namespace);
+the bound on the inertia over all postures is cached on a body
+(:attr:`Body.inertia_range`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Inputs as functions of time: arcs of constant joint rates.
+"""Body layer (its helpers): inputs as functions of time, arcs of constant joint rates.
 
 A planned motion is a sequence of :class:`Arc` objects; its input ``u(t)`` is
 piecewise constant and is evaluated with ``searchsorted`` on the switching

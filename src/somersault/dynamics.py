@@ -1,4 +1,4 @@
-r"""Equations of motion of the free-flying three-link body, eqs. (1)–(3).
+r"""Model layer: the equations of motion of the free-flying three-link body, eqs. (1)–(3).
 
 Conservation of the angular momentum ``P0`` about the system's CG (eq. 1,
 Appendix I) makes the body angle a function of the shape and its rates:

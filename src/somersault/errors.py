@@ -1,4 +1,4 @@
-"""Exceptions raised by somersault.
+"""Body layer (its helpers): the exceptions raised by somersault.
 
 Every error a user can cause is a subclass of :class:`SomersaultError`, so a
 caller (the command line among them) can catch them all in one place and show

@@ -1,4 +1,4 @@
-"""Positions and velocities of the segments, and the angular momentum they carry.
+"""Model layer: positions and velocities of the segments, and their angular momentum.
 
 Everything here is computed from the geometry of :class:`~somersault.Body`
 (docs/paper-notes.md §1) alone, not from eq. (1): :func:`angular_momentum` is the

@@ -1,4 +1,4 @@
-"""The worked example of Nam & So (2003), section 5, and its printed numbers.
+"""Dive and paper layer: the worked example of Nam & So (2003), section 5, as printed.
 
 Used by ``somersault reproduce``, the demo and the tests: the example's
 inputs in one place, and a comparison of what the paper prints with what

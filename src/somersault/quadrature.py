@@ -1,4 +1,4 @@
-"""Body rotation along a straight line in shape space, by Gauss–Legendre quadrature.
+"""Model layer: body rotation along a straight line in shape space (Gauss–Legendre).
 
 While both joints move at constant rates ``u = (u1, u2)`` the body angle
 changes by ``∫ θ̇ dt`` with θ̇ from eq. (2); there is no closed form for it

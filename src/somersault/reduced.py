@@ -1,4 +1,4 @@
-r"""The reduced-order system on the surface q1 = q2 = η, in closed form (eqs. 11–20).
+r"""Model layer: the reduced-order system on q1 = q2 = η, in closed form (eqs. 11–20).
 
 With both joints at ``ψi = φir + η`` and moving together at ``u = ±u_m``, the
 body angle error ``q3`` is a function of η alone along each arc:

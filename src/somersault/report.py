@@ -261,7 +261,7 @@ def reproduce(out_dir: str | Path = "out", *, example: PaperExample = EXAMPLE,
         report.unlink()
     logger.info("planning and simulating the paper's example")
     plan, _, rows = compare_with_paper(example)
-    simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+    simulation = simulate(plan,
                           t_eval=np.linspace(0.0, plan.T, 400))
     files = write_figures(plan, out_dir, simulation=simulation, dpi=dpi)
     files += write_animation(plan, out_dir, stem="animation", mp4=mp4,

@@ -1,4 +1,4 @@
-"""Independent simulation of eq. (3): the check that every plan lands where it says.
+"""Model layer: independent simulation of eq. (3), the check that every plan lands.
 
 :func:`simulate` integrates the full three-state system with SciPy's DOP853,
 one arc at a time, so that no step straddles a switch of the input. It knows

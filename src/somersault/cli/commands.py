@@ -142,7 +142,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     if args.stiffness is not None:
         settings["stiffness"] = args.stiffness
     try:
-        result = verify(the_plan.body, the_plan, engine=args.engine, **settings)
+        result = verify(the_plan, engine=args.engine, **settings)
     except VerificationError as error:
         message = " ".join(str(error).split())
         if args.json:

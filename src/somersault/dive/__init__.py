@@ -100,9 +100,10 @@ class DivePlan(Plan):
                            if key not in ("x0", "target", "momentum", "arcs")}}
 
     def _rows(self) -> list[tuple[str, str]]:
+        motion = [row for row in self.plan._rows()  # the other order lands at another time
+                  if not row[0].startswith("alternative")]
         return [("flight time [s]", f"{self.dive.flight_time:.6f}"),
-                ("peak joint speed [rad/s]", f"{self.peak_joint_speed:.6f}"),
-                *self.plan._rows()]
+                ("peak joint speed [rad/s]", f"{self.peak_joint_speed:.6f}"), *motion]
 
 
 def _peak_speed(motion) -> float:
@@ -231,7 +232,7 @@ def verify_dive(dive_plan: DivePlan, **settings):
     if not isinstance(dive_plan, DivePlan):
         raise InvalidInputError("dive_plan", dive_plan, "must be a somersault.dive.DivePlan")
     flight = dive_plan.dive.flight
-    result = verify(dive_plan.dive.body, dive_plan.plan, gravity=flight.gravity,
+    result = verify(dive_plan.plan, gravity=flight.gravity,
                     takeoff_velocity=(flight.horizontal_velocity, flight.takeoff_velocity),
                     **settings)
     deviation = float(np.max(np.linalg.norm(result.cg - flight.cg(result.t), axis=-1)))

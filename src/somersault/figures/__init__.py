@@ -85,7 +85,7 @@ def plot_comparison(plans: dict[str, Any], *, samples: int = 400,
     styles = ("-", "--", ":", "-.")
     colours = ("tab:red", "tab:blue", "tab:green", "tab:purple")
     for index, (label, plan) in enumerate(plans.items()):
-        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+        simulation = simulate(plan,
                               t_eval=np.linspace(0.0, plan.T, samples))
         t, x, u = simulation.t, simulation.x, simulation.u
         style, colour = styles[index % 4], colours[index % 4]
@@ -132,7 +132,7 @@ def paper_figures(plan: TwoSwitchPlan, simulation: Simulation | None = None) -> 
     Logs ``drawing <name>`` (INFO, logger ``somersault.figures``) before each.
     """
     if simulation is None:
-        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+        simulation = simulate(plan,
                               t_eval=np.linspace(0.0, plan.T, 400))
     switches = plan.switching_times
     extent = max(1.0, 1.2 * max(abs(plan.x0[0] - plan.target[0]),
@@ -178,7 +178,7 @@ def motion_figures(plan, simulation: Simulation | None = None, *,
     if plan.method == "bang-bang":
         return paper_figures(plan, simulation)
     if simulation is None:
-        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum,
+        simulation = simulate(plan,
                               t_eval=np.linspace(0.0, plan.T, 400))
     switches = plan.switching_times
     figures = _drawn({

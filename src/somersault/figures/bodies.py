@@ -178,7 +178,7 @@ def plot_filmstrip(plan, *, frames: int = 12, simulation: Simulation | None = No
     """
     times = np.linspace(0.0, plan.T, frames)
     if simulation is None:
-        simulation = simulate(plan.body, plan.x0, plan, momentum=plan.momentum, t_eval=times)
+        simulation = simulate(plan, t_eval=times)
     _, first = np.unique(simulation.t, return_index=True)
     t, x = simulation.t[first], simulation.x[first]
     postures = _postures(plan.body, x)

@@ -1,4 +1,4 @@
-"""Planning methods behind one entry point, :func:`plan`.
+"""Planners layer: the planning methods behind one entry point, :func:`plan`.
 
 Each method lives in its own module and registers itself by name in
 :data:`METHODS`; ``plan(..., method=name)`` validates the common arguments

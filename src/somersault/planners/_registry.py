@@ -1,4 +1,4 @@
-"""The registry of planning methods, chosen by name as ``solve_ivp`` chooses its solvers."""
+"""Planners layer: the registry of methods, chosen by name as ``solve_ivp`` chooses solvers."""
 
 from __future__ import annotations
 

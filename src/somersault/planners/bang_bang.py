@@ -1,4 +1,4 @@
-r"""The paper's two-switch bang-bang plan (Nam & So 2003, sections 3 and 4).
+r"""Planners layer: the paper's two-switch bang-bang plan (Nam & So 2003, sections 3, 4).
 
 Phase 1 (eqs. 6–10, 25–26) moves the joints towards each other at ±u_m
 until ψ1 − φ1r = ψ2 − φ2r, i.e. until the error ``q = x − x_r`` reaches the

@@ -1,4 +1,4 @@
-r"""Minimum-effort motion at a prescribed final time (Kamon & Yoshida, the paper's reference 3).
+r"""Planners layer: minimum effort at a prescribed final time (the paper's reference 3).
 
 Minimise :math:`\int_0^T |u|^2\,dt` subject to eq. (3), |u1|, |u2| <= u_max,
 x(0) = x0 and x(T) = target, with T fixed (a dive's flight time).

@@ -29,7 +29,7 @@ ENGINES: dict[str, Callable[..., Verification]] = {"mujoco": _mujoco_engine}
 """Engine name → function ``run(body, plan, **settings) -> Verification``."""
 
 
-def verify(plan, *args, engine: str = "mujoco", **settings) -> Verification:
+def verify(*args, engine: str = "mujoco", **settings) -> Verification:
     """Run ``plan`` in an independent physics engine and compare.
 
     Called as ``verify(plan)``; ``verify(body, plan)`` is accepted too, with
@@ -62,14 +62,22 @@ def verify(plan, *args, engine: str = "mujoco", **settings) -> Verification:
         The run failed or diverged (with the engine's warning), or the engine
         and this package's simulation disagree by more than the drive's lag.
     """
-    if isinstance(plan, Body) and len(args) == 1:  # verify(body, plan)
-        body, plan = plan, args[0]
+    given = list(args)
+    plan = settings.pop("plan", None)
+    body = settings.pop("body", None)
+    if plan is None and given:
+        plan = given.pop()
+    if body is None and given:
+        body = given.pop()
+    if given:
+        raise InvalidInputError("args", args, "must be verify(plan) or verify(body, plan)")
+    if body is not None:  # verify(body, plan): the body must be the plan's
+        if not isinstance(body, Body):
+            raise InvalidInputError("body", body, "must be a somersault.Body")
         check_plan("plan", plan)
         if plan.body != body:
             raise InvalidInputError("body", body, f"is not the body the plan was made for "
                                     f"({quoted(plan.body)})")
-    elif args:
-        raise InvalidInputError("args", args, "must be empty: verify(plan) or verify(body, plan)")
     check_plan("plan", plan)
     try:
         run = ENGINES[engine]

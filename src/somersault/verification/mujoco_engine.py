@@ -1,4 +1,4 @@
-r"""The plan in MuJoCo: an MJCF model of the body, a joint drive, and the comparison.
+r"""Verification layer: the plan in MuJoCo (an MJCF body, a joint drive, the comparison).
 
 The model
 ---------

@@ -1,4 +1,4 @@
-"""Step 2: the switching structure of a transcription, per joint and as global arcs."""
+"""Planners layer, time-optimal step 2: the switching structure of a transcription."""
 
 from __future__ import annotations
 

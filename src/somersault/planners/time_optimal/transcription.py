@@ -1,4 +1,4 @@
-"""Step 1: direct transcription with CasADi (fatrop, IPOPT), from several initial guesses.
+"""Planners layer, time-optimal step 1: direct transcription (CasADi, fatrop, IPOPT).
 
 Direct multiple shooting of eq. (3) with RK4 (:func:`~somersault.planners.casadi_model.rk4`)
 on N equal control intervals, posed to exploit its stage structure. Grids of
