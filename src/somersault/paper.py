@@ -67,7 +67,8 @@ class Comparison:
         return abs(self.difference) <= self.tolerance
 
 
-def compare_with_paper(example: PaperExample = EXAMPLE) -> tuple[Plan, Simulation, list[Comparison]]:
+def compare_with_paper(
+        example: PaperExample = EXAMPLE) -> tuple[Plan, Simulation, list[Comparison]]:
     """Plan and simulate the example and compare with the printed values.
 
     Returns
