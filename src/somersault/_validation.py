@@ -19,7 +19,7 @@ from .errors import InvalidInputError
 __all__ = ["ANGLE_LIMIT", "real_number", "finite_scalar", "positive_scalar", "finite_vector",
            "angle_vector", "integer_option", "check_range", "is_sequence", "rate_bound",
            "momentum_value", "RATE_RANGE", "MOMENTUM_LIMIT", "output_folder", "flag", "check_plan",
-           "PLAN_ATTRIBUTES",
+           "is_plan", "PLAN_ATTRIBUTES",
            "END_POINT_ULPS", "end_point_slack", "times_in_interval"]
 
 #: Largest accepted |angle| (rad), about 159 000 turns. Beyond it the spacing
@@ -206,9 +206,14 @@ def flag(field: str, value: object) -> bool:
 PLAN_ATTRIBUTES = ("body", "x0", "target", "momentum", "u_max", "T", "arcs")
 
 
+def is_plan(value: object) -> bool:
+    """Whether ``value`` has what every plan has (:data:`PLAN_ATTRIBUTES`)."""
+    return all(hasattr(value, name) for name in PLAN_ATTRIBUTES)
+
+
 def check_plan(field: str, value: object) -> None:
     """Raise unless ``value`` has what every plan has (a result of :func:`somersault.plan`)."""
-    if not all(hasattr(value, name) for name in PLAN_ATTRIBUTES):
+    if not is_plan(value):
         raise InvalidInputError(field, value, "must be a plan (a result of somersault.plan)")
 
 

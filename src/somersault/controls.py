@@ -104,7 +104,8 @@ def evaluate_arcs(arcs: Sequence[Arc], t: ArrayLike) -> NDArray:
 def arcs_summary(arcs: Sequence[Arc], state_at=None) -> list[dict]:
     """Arcs as plain dicts for JSON: ``t_start``, ``t_end``, ``u``, ``u_end``, ``kind``.
 
-    ``u`` holds the rates at the arc's start, ``u_end`` at its end. ``state_at(t)`` gives the state for arcs with a law (to evaluate ``u_end``).
+    ``u`` holds the rates at the arc's start, ``u_end`` at its end.
+    ``state_at(t)`` gives the state for arcs with a law (to evaluate ``u_end``).
     """
     out = []
     for arc in arcs:

@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._namespace import public_dir
-from ._validation import (PLAN_ATTRIBUTES, angle_vector, finite_scalar, finite_vector, flag,
-                          is_sequence, momentum_value, positive_scalar, end_point_slack,
+from ._validation import (angle_vector, finite_scalar, finite_vector, flag,
+                          is_plan, is_sequence, momentum_value, positive_scalar, end_point_slack,
                           times_in_interval)
 from .body import Body
 from .controls import Arc
@@ -156,7 +156,7 @@ def simulate(body, x0: ArrayLike | None = None, control=None,
     SimulationError
         The solver failed.
     """
-    if not isinstance(body, Body) and all(hasattr(body, name) for name in PLAN_ATTRIBUTES):
+    if not isinstance(body, Body) and is_plan(body):
         body, x0, control, momentum = _plan_alone(body, x0, control, momentum)
     if not isinstance(body, Body):
         raise InvalidInputError("body", body, "must be a somersault.Body or a plan")

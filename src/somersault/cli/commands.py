@@ -1,6 +1,6 @@
 """Command line (the top layer): what each command does, over the public API.
 
-Each ``run_*`` function takes the parsed arguments and returns the exit
+Each ``_cmd_*`` function (:data:`COMMANDS`) takes the parsed arguments and returns the exit
 status (see :mod:`somersault.cli.status`); errors propagate as
 :class:`~somersault.errors.SomersaultError` and are reported by
 :func:`somersault.cli.main`.
@@ -18,6 +18,7 @@ from .._namespace import public_dir
 from ..body import Body
 from ..errors import require
 from ..planners import plan
+from ..planners._motion import table
 from .parsing import Usage
 from .status import EXIT_MISSED, LANDING_RTOL, LANDING_TOLERANCE
 
@@ -30,9 +31,7 @@ def _make_plan(args: argparse.Namespace):
 
 
 def _print_table(rows: Sequence[tuple[str, str]]) -> None:
-    width = max(len(name) for name, _ in rows)
-    for name, value in rows:
-        print(f"{name:<{width}}  {value}")
+    print(table(rows))
 
 
 def _print_files(files: Sequence[Path], out: str) -> None:
@@ -57,11 +56,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.final_time is not None and the_plan.u_max < args.u_max:  # the two-switch plan
         lowered = ("joint speed [rad/s]", f"{the_plan.u_max:.6f}   (lowered from u_max = "
                                           f"{args.u_max:g} to meet the final time)")
-        labels = [name for name, _ in rows]
-        if lowered[0] in labels:
-            rows[labels.index(lowered[0])] = lowered
-        else:
-            rows.insert(2, lowered)
+        rows = [lowered if name == lowered[0] else (name, text) for name, text in rows]
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
     _print_table(rows)

@@ -20,7 +20,13 @@ from ..body import Body
 from ..controls import arcs_summary, evaluate_arcs
 from .._validation import times_in_interval
 
-__all__ = ["Plan"]
+__all__ = ["Plan", "table"]
+
+
+def table(rows) -> str:
+    """Labelled rows ``(name, text)`` as lines, the names padded to one width."""
+    width = max(len(name) for name, _ in rows)
+    return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
 
 
 @dataclass(frozen=True)
@@ -108,9 +114,7 @@ class Plan:
                 ("target [rad]", target)]
 
     def __str__(self) -> str:
-        rows = self.rows()
-        width = max(len(name) for name, _ in rows)
-        return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+        return table(self.rows())
 
     def _details(self) -> dict:
         """The method's own summary fields (plain values)."""
