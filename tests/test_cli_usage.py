@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -239,5 +240,36 @@ def test_a_file_name_stdout_cannot_encode_is_printed_escaped(tmp_path):
 
 def test_ctrl_c_stops_an_optimiser_too():
     """IPOPT would catch the signal itself and a callback's KeyboardInterrupt would become a
-    failed run: the interrupt is passed on when the solve returns (or ends the process)."""
-    _interrupted_at(_run("plan", *PAPER, "--method", "time-optimal"), b"basin search")
+    failed run: the interrupt is passed on when the solve returns (or ends the process). The
+    request's optimisation runs for seconds after its basin search begins (the paper's target
+    takes under a second then, and a fast machine could finish before the signal arrived)."""
+    request = [*PAPER[:-1], "6.5pi", "--method", "time-optimal"]
+    _interrupted_at(_run("plan", *request), b"basin search")
+
+
+def test_a_ctrl_c_a_library_swallowed_still_ends_the_command_with_status_130():
+    """CasADi's argument conversion swallows a KeyboardInterrupt raised inside it (a Ctrl-C
+    landing there would be lost and the command would finish with status 0): the command that
+    received SIGINT reports it all the same."""
+    code = textwrap.dedent("""
+        import os, signal, sys
+        from somersault.cli import commands, main
+        make_plan = commands._make_plan
+        def swallowing(args):
+            try:
+                os.kill(os.getpid(), signal.SIGINT)  # a real Ctrl-C, its handler runs here
+                for _ in range(10**6):
+                    pass
+            except KeyboardInterrupt:
+                pass  # as CasADi's conversion of an argument does
+            else:
+                raise SystemExit("the signal's handler did not run")
+            return make_plan(args)
+        commands._make_plan = swallowing
+        sys.exit(main(sys.argv[1:]))
+        """)
+    result = subprocess.run([sys.executable, "-c", code, "plan", *PAPER], capture_output=True,
+                            text=True, timeout=120, check=False)
+    assert result.returncode == 130, result.stderr
+    assert result.stderr.splitlines()[-1] == "somersault: interrupted"
+    assert "Traceback" not in result.stderr

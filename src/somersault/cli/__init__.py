@@ -87,7 +87,7 @@ def _run(argv: list[str]) -> int:
         parser.print_help()
         print("somersault: error: a command is required", file=sys.stderr)
         return EXIT_USAGE
-    stop_watching = watch_interrupts()
+    watch = watch_interrupts()
     progress = logging.StreamHandler(sys.stderr)
     progress.setFormatter(logging.Formatter("somersault: %(message)s"))
     progress.setLevel(logging.WARNING if args.quiet else logging.INFO)
@@ -95,32 +95,37 @@ def _run(argv: list[str]) -> int:
     level = package.level
     package.addHandler(progress)
     package.setLevel(logging.INFO)
+    error_line = None
     try:
         # Numerical warnings (overflow on absurd inputs, say) would add lines to
         # stderr; the outcome is reported in the one error line, or in the result.
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            return args.run(args)
+            status = args.run(args)
     except BrokenPipeError:
         # The reader left early (``somersault reproduce | head``): stop quietly,
         # as Unix tools do, and keep Python from complaining at exit.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 1
+        status = 1
     except KeyboardInterrupt:
         return interrupted()
     except Usage as error:
-        print(f"somersault: error: {error}", file=sys.stderr)
-        return EXIT_USAGE
+        status, error_line = EXIT_USAGE, str(error)
     except (SomersaultError, OSError) as error:
         # OSError: a file the user named cannot be read or written.
-        message = " ".join(str(error).split())
-        print(f"somersault: error: {message}", file=sys.stderr)
-        return _status(error)
+        status, error_line = _status(error), " ".join(str(error).split())
     finally:
         package.removeHandler(progress)
         package.setLevel(level)
-        stop_watching()
+        watch.stop()
+    if watch.received:
+        # A Ctrl-C whose KeyboardInterrupt a library swallowed: the command went
+        # on (and may have failed for it), but it was interrupted all the same.
+        return interrupted()
+    if error_line is not None:
+        print(f"somersault: error: {error_line}", file=sys.stderr)
+    return status
 
 
 def _status(error: Exception) -> int:

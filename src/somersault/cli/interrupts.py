@@ -6,12 +6,11 @@ import os
 import signal
 import sys
 import threading
-from typing import Callable
 
 from .._namespace import public_dir
 from .status import EXIT_INTERRUPTED
 
-__all__ = ["INTERRUPT_GRACE", "interrupted", "watch_interrupts"]
+__all__ = ["INTERRUPT_GRACE", "Interrupts", "interrupted", "watch_interrupts"]
 
 
 def interrupted() -> int:
@@ -23,31 +22,69 @@ def interrupted() -> int:
 INTERRUPT_GRACE = 2.0
 
 
-def watch_interrupts() -> Callable[[], None]:
-    """End the process within :data:`INTERRUPT_GRACE` s of Ctrl-C, even inside a long C call.
+class Interrupts:
+    """What :func:`watch_interrupts` saw of Ctrl-C while a command ran.
 
-    Python raises KeyboardInterrupt only between bytecodes, so an optimiser
-    iterating in C for minutes (fatrop, after a stall) would hold a Ctrl-C
-    until it returns. Python's signal handler also writes the signal's number
-    to a wakeup file descriptor at once; a thread waits on it and, if the
-    command has not stopped by itself within the grace time, prints the one
-    line and ends the process with status 130 (no file is being written
-    then: the optimisers write none). Returns the function that stops
-    watching. Only the main thread can watch (and receives signals).
+    Attributes
+    ----------
+    received : bool
+        True once a SIGINT has reached the process's handler. A library can
+        swallow the ``KeyboardInterrupt`` the handler raises (CasADi's
+        argument conversion does, when the signal lands inside it), and the
+        command would then carry on; this flag still says it was
+        interrupted.
     """
+
+    def __init__(self) -> None:
+        self.received = False
+        self._stops: list = []
+
+    def stop(self) -> None:
+        """Stop watching: the handler there was before is back, the watching thread ends."""
+        while self._stops:
+            self._stops.pop()()
+
+
+def watch_interrupts() -> Interrupts:
+    """Remember every Ctrl-C, and end the process within :data:`INTERRUPT_GRACE` s of one.
+
+    In the main thread, SIGINT gets a handler that marks
+    :attr:`Interrupts.received` and then does what the handler before it did
+    (raise ``KeyboardInterrupt`` by default). Python runs that handler only
+    between bytecodes, so an optimiser iterating in C for minutes (fatrop,
+    after a stall) would hold a Ctrl-C until it returns; and where the
+    ``KeyboardInterrupt`` is swallowed, the command would go on. Python's
+    signal handler also writes the signal's number to a wakeup file
+    descriptor at once; a thread waits on it and, if the command has not
+    stopped by itself within the grace time, prints the one line and ends
+    the process with status 130 (no file is being written then: the
+    optimisers write none). Outside the main thread (which alone receives
+    signals) nothing is watched.
+    """
+    watch = Interrupts()
     if threading.current_thread() is not threading.main_thread():
-        return lambda: None
+        return watch
     read, write = os.pipe()
     os.set_blocking(write, False)
     try:
-        previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+        previous_fd = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
     except ValueError:  # not the main interpreter
         os.close(read)
         os.close(write)
-        return lambda: None
+        return watch
+    previous = signal.getsignal(signal.SIGINT)
+
+    def handle(number, frame):
+        watch.received = True
+        if callable(previous):
+            previous(number, frame)
+        elif previous != signal.SIG_IGN:
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handle)
     done = threading.Event()
 
-    def watch() -> None:
+    def wait() -> None:
         while not done.is_set():
             try:
                 received = os.read(read, 1)
@@ -61,14 +98,16 @@ def watch_interrupts() -> Callable[[], None]:
                 os.write(2, b"somersault: interrupted\n")
                 os._exit(EXIT_INTERRUPTED)
 
-    threading.Thread(target=watch, name="somersault interrupt watch", daemon=True).start()
+    threading.Thread(target=wait, name="somersault interrupt watch", daemon=True).start()
 
     def stop() -> None:
         done.set()
-        signal.set_wakeup_fd(previous)
+        signal.signal(signal.SIGINT, previous)
+        signal.set_wakeup_fd(previous_fd)
         os.close(write)  # the watching thread's read returns empty and it ends
         os.close(read)
 
-    return stop
+    watch._stops.append(stop)
+    return watch
 
 __dir__ = public_dir(__all__)
