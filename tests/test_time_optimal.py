@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -202,7 +203,7 @@ def test_a_transcription_that_cannot_converge_raises_with_the_status(nam2003):
 
 def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003):
     # The paper's dive at 1e4 rad/s stalled fatrop for minutes.
-    with pytest.raises(InvalidInputError, match="u_max must be <= 1000 rad/s") as info:
+    with pytest.raises(InvalidInputError, match="<= 1000 rad/s") as info:
         plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=1e4, momentum=70.0,
              method="time-optimal")
     assert info.value.field == "u_max" and info.value.value == 1e4
@@ -210,14 +211,15 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check. (No
     # momentum: at P0 = 70 the drift would carry the body past θ = 6 first.)
     far = (31.0, 0.0, 6.0)
-    with pytest.raises(InvalidInputError, match=r"need at least 62 s \(31 s in the equivalent "
-                       r"problem at u_max = 1 rad/s that the method solves\) to travel 31 "
-                       r"rad") as info:
+    with pytest.raises(InvalidInputError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=0.0, method="time-optimal")
     assert info.value.field == "target" and info.value.value == far
-    assert f"up to {LONGEST_MOTION:g} s" in str(info.value)
-    with pytest.raises(InvalidInputError, match="need at least 31 s to travel 31 rad, and"):
+    # The bound quoted in the request's seconds and the working problem's, and the limit.
+    assert _numbers_in(info.value) >= {62.0, 31.0, LONGEST_MOTION}
+    with pytest.raises(InvalidInputError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=0.0, method="time-optimal")
+    assert info.value.field == "target" and 62.0 not in _numbers_in(info.value)
+    assert _numbers_in(info.value) >= {31.0, LONGEST_MOTION}
     from somersault.planners.time_optimal.guards import _check_scale, working_scale
 
     def check(target, u_max, momentum=70.0, modulo_2pi=False):
@@ -233,18 +235,25 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
     # |γ3|) = 11.87 rad/s (the bound with its 1 % margin), so any motion lasts 8424 s.
     # Refused before any solve (it ran for minutes); with modulo_2pi the angle is free.
     fastest = 70.0 / nam2003.inertia_range[0] + 4.0 * reaction_bound(nam2003) * 1.01
-    with pytest.raises(InvalidInputError, match=r"its body needs at least 8.42e\+03 s to turn "
-                       r"1e\+05 rad, at most 11.87 rad/s") as info:
+    with pytest.raises(InvalidInputError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 1e5), u_max=4.0, momentum=70.0,
              method="time-optimal")
     assert info.value.field == "target"
+    assert {round(1e5 / fastest, -1), round(fastest, 2)} <= _numbers_in(info.value)
     check((0.0, 0.0, 29.9 * fastest), 4.0)
-    with pytest.raises(InvalidInputError, match="to turn"):
+    with pytest.raises(InvalidInputError) as info:
         check((0.0, 0.0, 30.1 * fastest), 4.0)
+    assert info.value.field == "target"
     check((0.0, 0.0, 30.1 * fastest), 4.0, modulo_2pi=True)
     # Without momentum only the limbs turn the body: the cat to 40 rad at 1 rad/s.
-    with pytest.raises(InvalidInputError, match="to turn 40 rad"):
+    with pytest.raises(InvalidInputError) as info:
         check((0.0, 0.0, 40.0), 1.0, momentum=0.0)
+    assert info.value.field == "target" and 40.0 in _numbers_in(info.value)
+
+
+def _numbers_in(error) -> set[float]:
+    """The numbers a message quotes (rounded as it prints them)."""
+    return {float(token) for token in re.findall(r"\d+(?:\.\d+)?(?:e[+-]\d+)?", str(error))}
 
 
 def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(nam2003):
@@ -292,12 +301,12 @@ def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search
     # search's motion lasts 45 s at 1 rad/s, and 10 times as long at 0.1 rad/s,
     # which is the same working problem.
     target = (29.0, 0.0, 3.0)
-    with pytest.raises(OptimizationError, match="8-interval motion lasts 45.2 s, longer"):
+    with pytest.raises(OptimizationError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=1.0, momentum=0.0, method="time-optimal")
-    with pytest.raises(OptimizationError, match=r"8-interval motion lasts 452 s \(45.2 s in the "
-                       r"equivalent problem at u_max = 1 rad/s that the method solves\), "
-                       r"longer") as info:
+    assert 45.2 in _numbers_in(info.value) and 452.0 not in _numbers_in(info.value)
+    with pytest.raises(OptimizationError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.1, momentum=0.0, method="time-optimal")
+    assert {452.0, 45.2, LONGEST_MOTION} <= _numbers_in(info.value)
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 
 
@@ -354,9 +363,10 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
     at 1 rad/s the body turns >= 4.07 rad first, past a target 0.3 rad ahead.
     """
     x0, behind = (0.5, -0.5, 0.0), (0.5, -0.5, -6.0)
-    with pytest.raises(UnreachableTargetError, match="always turns forwards, at >= 0.9077 "
-                       "rad/s; the target angle lies 6 rad backwards") as info:
+    least_rate = 70.0 / nam2003.inertia_range[1] - 2.0 * reaction_bound(nam2003) * 1.01
+    with pytest.raises(UnreachableTargetError) as info:
         plan(nam2003, x0, behind, u_max=2.0, momentum=70.0, method="time-optimal")
+    assert {round(least_rate, 4), 6.0} <= _numbers_in(info.value)
     assert "--modulo-2pi" in str(info.value)
     shifted = plan(nam2003, x0, behind, u_max=2.0, momentum=70.0, method="time-optimal",
                    modulo_2pi=True)
@@ -365,11 +375,11 @@ def test_a_target_behind_a_drift_the_limbs_cannot_undo_is_unreachable(nam2003):
     x, u = shifted.x(t), shifted.u(t)
     slowest = 70.0 / nam2003.inertia_range[1] - 2.0 * reaction_bound(nam2003)
     assert np.min(body_rate(nam2003, x, u, 70.0)) >= slowest
-    with pytest.raises(UnreachableTargetError, match="its joints need >= 2 s to reach the "
-                       "target's posture, in which the body turns >= 4.065 rad backwards, past "
-                       "the target angle 0.3 rad backwards"):
+    with pytest.raises(UnreachableTargetError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), (2.0, 0.0, -0.3), u_max=1.0, momentum=-70.0,
              method="time-optimal")
+    turned = 2.0 * (70.0 / nam2003.inertia_range[1] - reaction_bound(nam2003) * 1.01)
+    assert {2.0, round(turned, 3), 0.3} <= _numbers_in(info.value)
     # At the edge: 2 rad of travel at 1 rad/s carries the body >= 4.065 rad the drift's
     # way; a target 4.06 rad that way is refused, one 4.07 rad away is left to the solvers.
     from somersault.planners.time_optimal.guards import _check_drift_reach
@@ -412,9 +422,10 @@ def test_solve_quietly_logs_stderr_even_on_failure_and_reissues_warnings(caplog)
 def test_a_target_out_of_reach_at_any_duration_is_called_unreachable_not_too_far(nam2003):
     # 1000 rad backwards against P0 200 at 1 rad/s: also farther than 30 s of turning,
     # but no duration would do, and the error says that.
-    with pytest.raises(UnreachableTargetError, match="the target angle lies 1000 rad"):
+    with pytest.raises(UnreachableTargetError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, -1000.0), u_max=1.0, momentum=200.0,
              method="time-optimal")
+    assert 1000.0 in _numbers_in(info.value) and "too far" not in str(info.value)
 
 
 def test_structure_of_a_synthetic_control():
@@ -720,8 +731,8 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     γ's symmetric postures, ψ1 and ψ2 multiples of π).
     """
     from somersault.planners.casadi_model import symbolic_model
-    from somersault.planners.time_optimal.refinement import (REST_TOLERANCE, _check_rests,
-                                                             _shooting)
+    from somersault.planners.time_optimal.refinement import REST_TOLERANCE, _check_rests
+    from somersault.planners.time_optimal.shooting import single_shooting
 
     body, x0, target, u_max, momentum = HELD_TUCK
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
@@ -732,8 +743,8 @@ def test_a_rest_entered_along_a_singular_curve_is_well_posed():
     structure = [(tuple("S" if k == "singular" else k for k in arc.kind), arc.duration)
                  for arc in fastest.arcs]
     ca = pytest.importorskip("casadi")
-    durations, equalities, _, _, drift, _ = _shooting(body, x0, fastest.target, structure,
-                                                   u_max=u_max, momentum=momentum)
+    durations, equalities, _, _, drift, _ = single_shooting(body, x0, fastest.target, structure,
+                                                            u_max=u_max, momentum=momentum)
     at_answer = [duration for _, duration in structure]
     jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
         at_answer))
@@ -854,7 +865,8 @@ def test_two_blips_around_a_singular_arc_are_dropped_together():
     """Held at zero together they give a KKT point of the whole structure, and the law."""
     ca = pytest.importorskip("casadi")
     from somersault.planners.time_optimal import refine
-    from somersault.planners.time_optimal.refinement import _multipliers, _shooting, blips
+    from somersault.planners.time_optimal.refinement import _multipliers, blips
+    from somersault.planners.time_optimal.shooting import single_shooting
 
     body, x0, target, u_max, momentum = TWO_BLIPS
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
@@ -869,8 +881,8 @@ def test_two_blips_around_a_singular_arc_are_dropped_together():
     assert refined.durations.sum() == pytest.approx(fastest.T, rel=1e-12)
     # Each blip's insertion derivative, from the whole Jacobian of the end and
     # entry conditions with the kept arcs' least-squares multipliers: >= 0 to 1e-6.
-    durations, equalities, _, _, _, _ = _shooting(body, x0, target, structure, u_max=u_max,
-                                               momentum=momentum)
+    durations, equalities, _, _, _, _ = single_shooting(body, x0, target, structure,
+                                                        u_max=u_max, momentum=momentum)
     jacobian = np.asarray(ca.Function("j", [durations], [ca.jacobian(equalities, durations)])(
         refined.durations))
     kept = [i for i in range(len(structure)) if i not in held]
@@ -894,7 +906,8 @@ def test_an_arc_held_at_zero_length_gives_its_insertion_derivative(case, wanted)
     """
     ca = pytest.importorskip("casadi")
     from somersault.planners.time_optimal import refine
-    from somersault.planners.time_optimal.refinement import _multipliers, _shooting
+    from somersault.planners.time_optimal.refinement import _multipliers
+    from somersault.planners.time_optimal.shooting import single_shooting
 
     body, x0, target, u_max, momentum = globals()[case]
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
@@ -908,8 +921,8 @@ def test_an_arc_held_at_zero_length_gives_its_insertion_derivative(case, wanted)
                      momentum=momentum)
     assert held.durations[short] == 0.0
     np.testing.assert_allclose(held.durations[kept], without.durations, atol=1e-10)
-    durations, equalities, rates, _, _, _ = _shooting(body, x0, target, structure, u_max=u_max,
-                                                   momentum=momentum)
+    durations, equalities, rates, _, _, _ = single_shooting(body, x0, target, structure,
+                                                            u_max=u_max, momentum=momentum)
     jacobian, values, rate_jacobian = (np.asarray(v) for v in ca.Function(
         "j", [durations], [ca.jacobian(equalities, durations), rates,
                            ca.jacobian(rates, durations)])(held.durations))

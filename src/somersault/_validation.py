@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, quoted
 
 __all__ = ["ANGLE_LIMIT", "real_number", "finite_scalar", "positive_scalar", "finite_vector",
            "angle_vector", "integer_option", "check_range", "is_sequence", "rate_bound",
@@ -215,6 +215,13 @@ def check_plan(field: str, value: object) -> None:
     """Raise unless ``value`` has what every plan has (a result of :func:`somersault.plan`)."""
     if not is_plan(value):
         raise InvalidInputError(field, value, "must be a plan (a result of somersault.plan)")
+
+
+def check_plan_body(body: object, planned_for: object, hint: str = "") -> None:
+    """Raise unless ``body`` is the body a plan was made for (``planned_for``)."""
+    if planned_for != body:
+        raise InvalidInputError("body", body, f"is not the body the plan was made for "
+                                f"({quoted(planned_for)})" + (f"; {hint}" if hint else ""))
 
 
 def output_folder(field: str, path: object) -> Path:

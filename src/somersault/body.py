@@ -13,6 +13,7 @@ import tomllib
 from dataclasses import dataclass, fields
 from functools import cached_property
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 
@@ -59,6 +60,17 @@ class MassCoefficients:
         ])
         matrix.flags.writeable = False
         return matrix
+
+    def terms(self, psi1, psi2, xp: ModuleType = np) -> tuple:
+        """a, b, c at the joint angles ``psi1``, ``psi2`` (rad), in kg²·m².
+
+        The one evaluation of :attr:`matrix` over the basis (1, cos ψ1, cos ψ2,
+        cos(ψ1 − ψ2)). ``xp`` provides ``cos``: :mod:`numpy` for arrays
+        (broadcast together), :mod:`math` for plain floats.
+        """
+        basis = (1.0, xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2))
+        return tuple(sum(weight * value for weight, value in zip(row, basis))
+                     for row in self.matrix.tolist())
 
 
 #: Smallest accepted ratio of the least to the largest inertia about the
@@ -213,15 +225,13 @@ class Body:
         from scipy.optimize import minimize  # noqa: PLC0415  (imported when used)
 
         k = self.coefficients
-        a0, a1, a2, a3 = k.matrix[0].tolist()
         grid = np.linspace(-np.pi, np.pi, 73)
         psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
-        a = a0 + a1 * np.cos(psi1) + a2 * np.cos(psi2) + a3 * np.cos(psi1 - psi2)
+        a = k.terms(psi1, psi2)[0]
         index = np.unravel_index(np.argmin(a), a.shape)
 
         def a_of(psi) -> float:  # a(ψ) on plain floats, for the polish
-            psi1, psi2 = float(psi[0]), float(psi[1])
-            return a0 + a1 * math.cos(psi1) + a2 * math.cos(psi2) + a3 * math.cos(psi1 - psi2)
+            return k.terms(float(psi[0]), float(psi[1]), math)[0]
 
         polished = minimize(a_of, [psi1[index], psi2[index]], method="Nelder-Mead",
                             options={"xatol": 1e-10, "fatol": 1e-14})

@@ -34,7 +34,7 @@ from ._namespace import public_dir
 from .body import Body
 
 __all__ = [
-    "inertia_matrix", "trig_basis", "inertia_terms", "momentum_map_coefficients", "gammas",
+    "inertia_matrix", "inertia_terms", "momentum_map_coefficients", "gammas",
     "momentum_map", "body_rate", "rhs", "point_rhs", "momentum_from_rates", "inertia_bounds",
     "reaction_bound",
 ]
@@ -54,14 +54,6 @@ def inertia_matrix(body: Body) -> NDArray:
     return body.coefficients.matrix
 
 
-def trig_basis(psi1: ArrayLike, psi2: ArrayLike) -> NDArray:
-    """(1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) along a new last axis, shape (..., 4)."""
-    psi1, psi2 = np.broadcast_arrays(np.asarray(psi1, dtype=float),
-                                     np.asarray(psi2, dtype=float))
-    return np.stack([np.ones_like(psi1), np.cos(psi1), np.cos(psi2), np.cos(psi1 - psi2)],
-                    axis=-1)
-
-
 def inertia_terms(body: Body, psi1: ArrayLike, psi2: ArrayLike):
     """The shape-dependent terms a, b, c of Appendix I (kg²·m²).
 
@@ -76,8 +68,9 @@ def inertia_terms(body: Body, psi1: ArrayLike, psi2: ArrayLike):
     a, b, c : ndarray
         See :func:`inertia_matrix`.
     """
-    terms = trig_basis(psi1, psi2) @ inertia_matrix(body).T
-    return terms[..., 0], terms[..., 1], terms[..., 2]
+    psi1, psi2 = np.broadcast_arrays(np.asarray(psi1, dtype=float),
+                                     np.asarray(psi2, dtype=float))
+    return body.coefficients.terms(psi1, psi2)
 
 
 def momentum_map_coefficients(body: Body, momentum: float) -> tuple[float, ...]:
@@ -86,7 +79,8 @@ def momentum_map_coefficients(body: Body, momentum: float) -> tuple[float, ...]:
     ``γ1 = q12 / D``, ``γ2 = N2 / D``, ``γ3 = N3 / D`` with ``D = m0 Ja + a``,
     ``N2 = m0 J1 + b``, ``N3 = m0 J2 + c`` (the m0 correction of
     docs/paper-notes.md §2), each linear in the basis
-    (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) of :func:`trig_basis`, and
+    (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) of
+    :meth:`somersault.body.MassCoefficients.terms`, and
     ``q12 = m0 P0``.
 
     Parameters

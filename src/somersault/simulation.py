@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._namespace import public_dir
-from ._validation import (angle_vector, finite_scalar, finite_vector, flag,
+from ._validation import (angle_vector, check_plan_body, finite_scalar, finite_vector, flag,
                           is_plan, is_sequence, momentum_value, positive_scalar, end_point_slack,
                           times_in_interval)
 from .body import Body
@@ -166,10 +166,9 @@ def simulate(body, x0: ArrayLike | None = None, control=None,
                                     "alone: simulate(plan)")
     allow_other_body = flag("allow_other_body", allow_other_body)
     planned_for = getattr(control, "body", body)
-    if isinstance(planned_for, Body) and planned_for != body and not allow_other_body:
-        raise InvalidInputError("body", body, f"is not the body the plan was made for "
-                                f"({quoted(planned_for)}); pass allow_other_body=True to run "
-                                "it on another body on purpose")
+    if isinstance(planned_for, Body) and not allow_other_body:
+        check_plan_body(body, planned_for,
+                        "pass allow_other_body=True to run it on another body on purpose")
     x0 = np.array(angle_vector("x0", x0, 3))
     momentum = momentum_value("momentum", momentum)
     rtol = positive_scalar("rtol", rtol)

@@ -272,9 +272,8 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
     """
     if momentum == 0.0:
         raise NoDriftError(
-            "momentum = 0: with no angular momentum there is no drift, so the two-switch "
-            "bang-bang plan cannot turn the body (h1 = h2 on the surface q1 = q2); "
-            f"{TIME_OPTIMAL_HINT}"
+            "momentum = 0: with no drift the two-switch plan cannot turn the body (h1 = h2 on "
+            f"the surface q1 = q2); {TIME_OPTIMAL_HINT}"
         )
     if final_time is not None:
         if modulo_2pi:
@@ -294,9 +293,8 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
     t1, eta1, q3_t1, reduced, orders = solved
     if not _has_drift(reduced):
         raise NoDriftError(
-            f"momentum {momentum!r} kg·m²/s is too small for the joint speed {u_max!r} rad/s: "
-            "the drift term m0·P0/u_max underflows, so the two-switch plan cannot turn the "
-            f"body; {TIME_OPTIMAL_HINT}")
+            f"momentum {momentum!r} kg·m²/s is too small for u_max = {u_max!r} rad/s: the "
+            f"drift m0·P0/u_max underflows; {TIME_OPTIMAL_HINT}")
     reached = [o for o in orders if o.turns is not None]
     feasible = sorted((o for o in reached if abs(target[2] + _TWO_PI * o.turns) <= ANGLE_LIMIT),
                       key=lambda o: o.T)
@@ -310,15 +308,13 @@ def plan_bang_bang(body: Body, x0: tuple[float, float, float],
                                                           momentum))
     if feasible[0].T > LONGEST_PLAN:
         raise UnreachableTargetError(
-            f"the two-switch plan would last {feasible[0].T:.6g} s (more than {LONGEST_PLAN:g} s): "
-            f"the momentum {momentum!r} kg·m²/s turns the body too slowly for this target at "
-            f"joint speed {u_max!r} rad/s")
+            f"the two-switch plan would last {feasible[0].T:.6g} s, more than {LONGEST_PLAN:g} s: "
+            f"momentum {momentum!r} kg·m²/s turns the body too slowly at u_max = {u_max!r} rad/s")
     if abs(feasible[0].eta2) > WIDEST_SWEEP:
         raise UnreachableTargetError(
             f"the two-switch plan would turn the joints {abs(feasible[0].eta2):.6g} rad away from "
-            f"the target (more than {WIDEST_SWEEP:g} rad, beyond which doubles are too coarse "
-            f"to land it to 1e-7 rad): the joint speed {u_max!r} rad/s is too fast for the "
-            f"drift of momentum {momentum!r} kg·m²/s; a lower u_max shortens the sweep")
+            f"the target, more than {WIDEST_SWEEP:g} rad (doubles cannot land it to 1e-7 rad "
+            f"then); a lower u_max than {u_max!r} rad/s shortens the sweep")
     region = initial_region(x0[0] - target[0], x0[1] - target[1])
 
     def build(order: _Order, alternatives: tuple[TwoSwitchPlan, ...] = ()) -> TwoSwitchPlan:

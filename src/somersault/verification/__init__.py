@@ -12,8 +12,8 @@ from typing import Callable
 
 from .._namespace import public_dir
 from ..body import Body
-from .._validation import check_plan
-from ..errors import InvalidInputError, quoted
+from .._validation import check_plan, check_plan_body
+from ..errors import InvalidInputError
 from .result import Verification, VerificationError
 
 __all__ = ["verify", "Verification", "VerificationError", "ENGINES"]
@@ -75,9 +75,7 @@ def verify(*args, engine: str = "mujoco", **settings) -> Verification:
         if not isinstance(body, Body):
             raise InvalidInputError("body", body, "must be a somersault.Body")
         check_plan("plan", plan)
-        if plan.body != body:
-            raise InvalidInputError("body", body, f"is not the body the plan was made for "
-                                    f"({quoted(plan.body)})")
+        check_plan_body(body, plan.body)
     check_plan("plan", plan)
     try:
         run = ENGINES[engine]

@@ -74,25 +74,21 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
     """
     if u_max > FASTEST_JOINTS:
         raise InvalidInputError("u_max", u_max,
-                                f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method "
-                                f"(faster joints make the motion it plans at "
-                                f"{DIRECT_SPEEDS[1]:g} rad/s long and slow to find: the paper's "
-                                f"dive takes 33 s to plan at 1000 rad/s)")
+                                f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method; "
+                                f"faster joints make its motions slow to find")
     travel = _joint_travel(x0, target)
-    reasons = [(travel / u_max, f"its joints need at least {{duration}} to travel {travel:.3g} "
-                                f"rad")]
+    reasons = [(travel / u_max, f"its joints need >= {{duration}} to travel {travel:.3g} rad")]
     if not modulo_2pi:
         turn = abs(target[2] - x0[2])
         fastest = abs(momentum) / body.inertia_range[0] + _limbs_rate(body, u_max)
-        reasons.append((turn / fastest, f"its body needs at least {{duration}} to turn {turn:.3g} "
-                        f"rad, at most {fastest:.4g} rad/s (|P0| / I_min + u_max · "
-                        f"max(|γ2| + |γ3|), 1 % added)"))
+        reasons.append((turn / fastest, f"its body needs >= {{duration}} to turn {turn:.3g} rad at "
+                                        f"<= {fastest:.4g} rad/s"))
     needed, why = max(reasons, key=lambda reason: reason[0])
     if needed * scale > LONGEST_MOTION:
         raise InvalidInputError("target", tuple(target),
-                                f"is too far from x0 for the time-optimal method: "
-                                f"{why.format(duration=_duration(needed * scale, u_max, scale))}"
-                                f", and it plans motions of up to {LONGEST_MOTION:g} s")
+                                f"is too far from x0 for the time-optimal method, which plans "
+                                f"motions of up to {LONGEST_MOTION:g} s: "
+                                f"{why.format(duration=_duration(needed * scale, u_max, scale))}")
 
 
 def _joint_travel(x0, target) -> float:
@@ -109,8 +105,7 @@ def _duration(work: float, u_max: float, scale: float) -> str:
     """A working problem's duration in a message: the request's seconds, the working ones beside."""
     if scale == 1.0:
         return f"{work:.3g} s"
-    return (f"{work / scale:.3g} s ({work:.3g} s in the equivalent problem at u_max = "
-            f"{u_max / scale:g} rad/s that the method solves)")
+    return f"{work / scale:.3g} s ({work:.3g} s at the working u_max = {u_max / scale:g} rad/s)"
 
 
 REACTION_MARGIN = 1.01
@@ -144,15 +139,12 @@ def _check_drift_reach(body: Body, x0, target, u_max: float, momentum: float) ->
     if ahead < slowest * joints:
         way, back = ("forwards", "backwards") if momentum > 0 else ("backwards", "forwards")
         where = (f"the target angle lies {-ahead:.4g} rad {back}" if ahead < 0.0 else
-                 f"its joints need >= {joints:.4g} s to reach the target's posture, in which "
-                 f"the body turns >= {slowest * joints:.4g} rad {way}, past the target angle "
-                 f"{ahead:.4g} rad {way}")
+                 f"in the >= {joints:.4g} s its joints need it turns >= "
+                 f"{slowest * joints:.4g} rad, past the target angle {ahead:.4g} rad {way}")
         raise UnreachableTargetError(
-            f"no motion within |u| <= u_max = {u_max:g} rad/s reaches the target: at P0 = "
-            f"{momentum:g} kg·m²/s the drift turns the body {way} at >= {drift:.4g} rad/s "
-            f"(|P0| / I_max) and the limbs turn it {back} at <= {reaction:.4g} rad/s (u_max · "
-            f"max(|γ2| + |γ3|), 1 % added), so it "
-            f"always turns {way}, at >= {slowest:.4g} rad/s; {where}; {MODULO_2PI_HINT}")
+            f"no motion with |u| <= u_max = {u_max:g} rad/s reaches the target: at P0 = "
+            f"{momentum:g} kg·m²/s the body always turns {way}, at >= {slowest:.4g} rad/s, and "
+            f"{where}; {MODULO_2PI_HINT}")
 
 
 __dir__ = public_dir(__all__)

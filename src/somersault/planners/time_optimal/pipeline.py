@@ -162,9 +162,8 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         raise OptimizationError(
             f"the basin search's {coarse.intervals}-interval motion lasts "
             f"{_duration(coarse.T, u_max, scale)}, longer than the {LONGEST_MOTION:g} s the "
-            f"time-optimal method plans on its grids; a motion of many joint cycles may be "
-            f"shorter than so few intervals show (the intervals= option of somersault.plan may "
-            f"find it)")
+            f"time-optimal method plans; more intervals= may find a shorter motion of many "
+            f"joint cycles")
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
         coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
     # The coarse grid finds the best basin; a finer one started from it resolves

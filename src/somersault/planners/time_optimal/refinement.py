@@ -13,17 +13,14 @@ from numpy.typing import NDArray
 from ..._namespace import public_dir
 from ...body import Body
 from ...errors import OptimizationError
-from ...quadrature import composite_rule, panel_count
-from ..casadi_model import (arc_functions, casadi_module,
-                            free_joints, rk4, serialized, solve_quietly, symbolic_model)
+from ..casadi_model import (casadi_module, free_joints, rk4, serialized, solve_quietly,
+                            symbolic_model)
+from .shooting import single_shooting
 from .structure import structure_text
 from .transcription import Transcription
 
 __all__ = ["Refined", "refine", "blips", "refine_without_blips", "refine_piecewise"]
 
-
-SUBSTEP = 5e-3
-"""s: the longest RK4 step of the refinement's shooting on singular arcs."""
 
 MAX_ITERATIONS = 100
 """Iterations of the refinement's IPOPT before its last iterate is projected and polished."""
@@ -78,7 +75,7 @@ class Refined:
     controls: tuple[NDArray | None, ...]  # per arc, "piecewise": (pieces, free joints) rates
     # Per arc, -∂L/∂τ at the answer (IPOPT's multipliers of the duration bounds; law only)
     duration_multipliers: NDArray | None = None
-    # Per entry condition, the power k of P0 and u it scales with (see _shooting)
+    # Per entry condition, the power k of P0 and u it scales with (see single_shooting)
     entry_powers: tuple[int, ...] = ()
 
 
@@ -109,7 +106,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
     """
     ca = casadi_module()
     kinds = tuple(kind for kind, _ in structure)
-    durations, equalities, rates, end_rates, drift_gradients, entry_powers = _shooting(
+    durations, equalities, rates, end_rates, drift_gradients, entry_powers = single_shooting(
         body, x0, target, structure, u_max=u_max, momentum=momentum)
     n_equal = equalities.numel()
     if len(kinds) - len(held) < n_equal:
@@ -196,9 +193,9 @@ def _check_rests(durations, drift_gradients, found: NDArray, kinds) -> None:
     """OptimizationError unless ∇γ1 vanishes (to :data:`REST_TOLERANCE`) where each rest starts.
 
     A rest entered along a singular curve has only ∇γ1 · ψ̇ = 0 imposed (see
-    :func:`_shooting`); it is a rest of the optimal control only where
+    :func:`~.shooting.single_shooting`); it is a rest of the optimal control only where
     ∇γ1 = 0 (on it σ̇ = −λ3 ∇γ1). ``drift_gradients`` (MX of ``durations``)
-    from :func:`_shooting`, evaluated at ``found``.
+    from :func:`~.shooting.single_shooting`, evaluated at ``found``.
     """
     if not drift_gradients.numel():
         return
@@ -209,89 +206,6 @@ def _check_rests(durations, drift_gradients, found: NDArray, kinds) -> None:
             f"the switching-time refinement (singular-arc law) put a rest where γ1 is not "
             f"stationary (|∇γ1| = {np.max(np.abs(gradient)):.1e} > {REST_TOLERANCE:.0e}) for "
             f"the structure {structure_text(kinds)}")
-
-
-def _shooting(body: Body, x0, target, structure, *, u_max: float, momentum: float):
-    """The refinement's single shooting over a structure's arcs, in CasADi (MX).
-
-    Returns
-    -------
-    durations : MX, shape (K,)
-        The arcs' durations, the variables.
-    equalities : MX
-        The end conditions (3) and the singular arcs' entry conditions, each = 0.
-    rates : MX
-        The singular laws' rates at every RK4 step, to be kept within ±u_max.
-    end_rates : MX
-        Those at each singular arc's first and last step.
-    drift_gradients : MX
-        ∇γ1 at the entry of each rest entered along a singular curve (whose
-        entry condition is ∇γ1 · ψ̇ = 0 only), to be checked at the answer.
-    entry_powers : tuple of int
-        Per entry condition, the power k with which it scales when P0 and
-        u_max are multiplied by c (c^k): 1 for a singular arc's g and a
-        rest's ∇γ1, 2 for ∇γ1 · ψ̇.
-    """
-    ca = casadi_module()
-    model = symbolic_model(body, float(momentum))
-    kinds = tuple(kind for kind, _ in structure)
-    durations = ca.MX.sym("durations", len(kinds))
-    state = ca.MX(ca.DM(np.asarray(x0, float)))
-    entry, bounds_rate, bounds_end, drift_gradients, entry_powers = [], [], [], [], []
-    arriving = None  # the joint rates at the end of an arc with one singular joint
-    for index, (arc_kinds, guess) in enumerate(structure):
-        tau = durations[index]
-        free = free_joints(arc_kinds)
-        came_with, arriving = arriving, None
-        if arc_kinds == ("0", "0"):
-            # A rest where γ1 is stationary (∇γ1 = 0 at its entry): the joints
-            # held, the body turns at the constant drift γ1(ψ).
-            gradient = model.drift_gradient(state[:2])
-            # Entered from an arc with one singular joint j, the rest point lies on
-            # that arc's singular curve g_j = ∂γ1/∂ψ_j ± curl·u_other = 0, so the
-            # curl vanishes there too (as at γ's symmetric postures, ψ1, ψ2 in
-            # {0, π}, where every first derivative of γ does). Along the curve
-            # ∇γ1 = 0 is then one condition, not two: imposing both makes the
-            # constraints' Jacobian singular at the answer, and IPOPT creeps to
-            # its acceptable level in several times the iterations. Kept: γ1
-            # stationary along the arriving path, ∇γ1 · ψ̇ = 0, whose rate
-            # ψ̇ᵀ ∇²γ1 ψ̇ is nonzero where γ1 is extremal.
-            entry.append(gradient if came_with is None else ca.dot(gradient, came_with))
-            entry_powers += [1, 1] if came_with is None else [2]
-            if came_with is not None:
-                drift_gradients.append(gradient)
-            state = ca.vertcat(state[0], state[1], state[2] + tau * model.gammas(state[:2])[0])
-            continue
-        if not free:
-            rate = np.array([u_max if k == "+" else -u_max for k in arc_kinds])
-            nodes, weights = composite_rule(panel_count(body, u_max, 1.5 * guess + 1e-3))
-            psi = ca.repmat(state[:2], 1, nodes.shape[1]) + ca.DM(rate) @ ca.DM(nodes[1:2]) * tau
-            gamma = model.gammas.map(nodes.shape[1])(psi)
-            theta_rate = gamma[0, :] + rate[0] * gamma[1, :] + rate[1] * gamma[2, :]
-            state = ca.vertcat(state[0] + rate[0] * tau, state[1] + rate[1] * tau,
-                               state[2] + tau * ca.mtimes(theta_rate, ca.DM(weights)))
-            continue
-        step, rate_of = arc_functions(model, arc_kinds, u_max)
-        substeps = max(4, math.ceil(guess / SUBSTEP))
-        g_entry, _ = rate_of(state)
-        # Leaving a rest (∇γ1 = 0 there) the entry condition is implied or
-        # degenerate; imposing it again would make the constraints dependent.
-        after_rest = index > 0 and kinds[index - 1] == ("0", "0")
-        if g_entry.numel() and not after_rest:
-            entry.append(g_entry)
-            entry_powers += [1] * g_entry.numel()
-        trajectory = step.mapaccum(substeps)(state, ca.repmat(tau / substeps, 1, substeps))
-        _, rates = rate_of.map(substeps + 1)(ca.horzcat(state, trajectory))
-        bounds_rate.append(ca.vec(rates))
-        bounds_end.append(ca.vertcat(rates[:, 0], rates[:, -1]))
-        state = trajectory[:, -1]
-        if len(free) == 1:
-            arriving = ca.MX(ca.DM([u_max if k == "+" else -u_max if k == "-" else 0.0
-                                    for k in arc_kinds]))
-            arriving[free[0]] = rates[0, -1]
-    equalities = ca.vertcat(state - ca.DM(np.asarray(target, float)), *entry)
-    return (durations, equalities, ca.vertcat(*bounds_rate), ca.vertcat(*bounds_end),
-            ca.vertcat(*drift_gradients), tuple(entry_powers))
 
 
 def blips(structure, interval: float) -> list[int]:
