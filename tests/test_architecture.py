@@ -15,8 +15,10 @@ The layers, bottom to top (:data:`LAYERS`), by what each module imports:
   ``_validation``);
 * model: dynamics, kinematics, reduced, quadrature, simulation (eq. 3 along any control);
 * planners: the ``planners`` package;
-* verification: the ``verification`` package;
-* dive and paper: ``dive``, ``paper``;
+* control: the ``control`` package (feedback on a robot's computer: NumPy and SciPy only);
+* verification: the ``verification`` package (the MuJoCo robot among it);
+* dive and paper: ``dive``, ``paper``, ``robustness`` (the open loop and the controller on
+  perturbed robots);
 * presentation: ``figures``, ``animation``, ``report``;
 * command line: ``cli``, ``__main__``.
 
@@ -54,8 +56,9 @@ LAYERS: dict[str, tuple[str, ...]] = {
     "model": ("somersault.dynamics", "somersault.kinematics", "somersault.reduced",
               "somersault.quadrature", "somersault.simulation"),
     "planners": ("somersault.planners",),
+    "control": ("somersault.control",),
     "verification": ("somersault.verification",),
-    "dive and paper": ("somersault.dive", "somersault.paper"),
+    "dive and paper": ("somersault.dive", "somersault.paper", "somersault.robustness"),
     "presentation": ("somersault.figures", "somersault.animation", "somersault.report"),
     "command line": ("somersault.cli", "somersault.__main__"),
 }

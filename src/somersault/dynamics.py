@@ -35,6 +35,7 @@ from .body import Body
 
 __all__ = [
     "inertia_matrix", "inertia_terms", "momentum_map_coefficients", "gammas",
+    "gamma_gradients",
     "momentum_map", "body_rate", "rhs", "point_rhs", "momentum_from_rates", "inertia_bounds",
     "reaction_bound",
 ]
@@ -128,6 +129,39 @@ def gammas(q, psi1, psi2, xp: ModuleType = np):
     return (q[12] / denominator,
             (q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12) / denominator,
             (q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12) / denominator)
+
+
+def gamma_gradients(q, psi1, psi2, xp: ModuleType = np):
+    """γ1, γ2, γ3 of eq. (2) and their derivatives along ψ1 and ψ2, from the same 13 numbers.
+
+    Parameters
+    ----------
+    q, psi1, psi2, xp
+        As for :func:`gammas` (``xp`` provides ``cos`` and ``sin``).
+
+    Returns
+    -------
+    gamma : tuple of 3
+        γ1 (rad/s), γ2, γ3 as from :func:`gammas`.
+    d_psi1, d_psi2 : tuple of 3
+        ∂γ1/∂ψj (rad/s per rad), ∂γ2/∂ψj, ∂γ3/∂ψj (per rad), for j = 1, 2.
+    """
+    cos1, cos2, cos12 = xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2)
+    sin1, sin2, sin12 = xp.sin(psi1), xp.sin(psi2), xp.sin(psi1 - psi2)
+    d = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
+    n2 = q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12
+    n3 = q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12
+    gamma = (q[12] / d, n2 / d, n3 / d)
+    # ∂/∂ψ1 of (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) is (0, −sin ψ1, 0, −sin(ψ1 − ψ2)); along ψ2
+    # it is (0, 0, −sin ψ2, +sin(ψ1 − ψ2)).
+    gradients = []
+    for dc1, dc2, dc12 in ((-sin1, 0.0, -sin12), (0.0, -sin2, sin12)):
+        dd = q[1] * dc1 + q[2] * dc2 + q[3] * dc12
+        dn2 = q[5] * dc1 + q[6] * dc2 + q[7] * dc12
+        dn3 = q[9] * dc1 + q[10] * dc2 + q[11] * dc12
+        gradients.append((-gamma[0] * dd / d, (dn2 - gamma[1] * dd) / d,
+                          (dn3 - gamma[2] * dd) / d))
+    return gamma, gradients[0], gradients[1]
 
 
 def momentum_map(body: Body, psi1: ArrayLike, psi2: ArrayLike, momentum: float):

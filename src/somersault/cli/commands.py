@@ -235,7 +235,68 @@ def _cmd_dive(args: argparse.Namespace) -> int:
 
 
 #: The function that runs each command, by name.
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from .. import robustness  # noqa: PLC0415  (imported when used)
+
+    require("mujoco", "mujoco", "somersault robustness")
+    config = robustness.Study(
+        body=Body.from_spec(args.body), momentum=args.momentum, u_max=args.u_max,
+        drop=args.drop, takeoff_velocity=args.takeoff_velocity, somersaults=args.somersaults,
+        takeoff_posture=tuple(args.takeoff_posture), entry_joints=tuple(args.entry_joints),
+        trials=args.trials, seed=args.seed, perturbation=args.perturbation,
+        reversal_time=args.reversal_time, latency=args.latency)
+    result = robustness.study(config, jobs=args.jobs)
+    files = []
+    if args.out is not None:
+        files = _robustness_figures(robustness, config, result, args)
+    if args.json:
+        print(json.dumps(result.summary()))
+        return 0
+    rows = [("flight time [s]", f"{result.flight_time:.6f}"),
+            ("trials, seed", f"{config.trials}, {config.seed}"),
+            ("motor torques [N m]", " ".join(f"{value:.4g}" for value in result.torques))]
+    for key, name in (("open_loop", "open loop"), ("closed_loop", "closed loop")):
+        loop = getattr(result, key)
+        theta, joints = loop["theta_error_deg"], loop["joint_error_deg"]
+        rows += [(f"{name}: landed", f"{100 * loop['success_rate']:.1f} %   (within "
+                                     f"{robustness.SUCCESS_THETA:g} deg in theta, "
+                                     f"{robustness.SUCCESS_JOINTS:g} deg in each joint)"),
+                 (f"{name}: |theta error| [deg]", _quantiles(theta)),
+                 (f"{name}: |joint error| [deg]", _quantiles(joints))]
+    ticks = result.closed_loop["tick_us"]
+    rows.append(("controller tick [us]", f"median {ticks['median']:.0f}, p99 {ticks['p99']:.0f}, "
+                                         f"p99.9 {ticks['p999']:.0f}"))
+    _print_table(rows)
+    if files:
+        print()
+        _print_files(files, args.out)
+    return 0
+
+
+def _quantiles(values: dict) -> str:
+    return ", ".join(f"{name} {values[name]:.3g}" for name in ("median", "p95", "p99", "max"))
+
+
+def _robustness_figures(robustness, config, result, args) -> list:
+    from dataclasses import replace  # noqa: PLC0415
+
+    report = _presentation("somersault robustness --out")
+    from ..figures import robustness as drawn  # noqa: PLC0415  (imported when used)
+
+    by_size = {}
+    for size in (0.05, 0.10, 0.15, 0.20):
+        by_size[size] = (result if size == config.perturbation else
+                         robustness.study(replace(config, perturbation=size), jobs=args.jobs))
+    open_flight, closed_flight, controller = robustness.trial(config, 0, record=True)
+    figures = {"landing_errors": drawn.plot_error_cdf(result),
+               "success_rate": drawn.plot_success_rate(by_size),
+               "one_dive": drawn.plot_closed_loop_dive(controller.plan, closed_flight,
+                                                       open_flight)}
+    return report.save_figures(figures, args.out, dpi=args.dpi)
+
+
 COMMANDS = {"plan": _cmd_plan, "verify": _cmd_verify, "dive": _cmd_dive,
+            "robustness": _cmd_robustness,
             "reproduce": _cmd_reproduce, "plot": _cmd_plot, "animate": _cmd_animate}
 
 __dir__ = public_dir(__all__)

@@ -186,6 +186,7 @@ REQUIRED = {
     "plot": ("momentum", "u_max", "x0", "target"),
     "animate": ("momentum", "u_max", "x0", "target"),
     "dive": ("u_max", "drop", "takeoff_velocity"),
+    "robustness": (),
     "reproduce": (),
 }
 
@@ -253,6 +254,45 @@ def build_parser(commands_run: dict[str, Callable] | None = None) -> argparse.Ar
                       help="find the least momentum that makes the dive possible in its flight "
                            "time (time-optimal trials; --momentum then only gives the sign)")
     dive.add_argument("--out", help="write the dive's animation (GIF, and MP4) into this folder")
+
+    robust = commands.add_parser(
+        "robustness", parents=[as_json, quiet],
+        help="perturbed dives on a MuJoCo robot with motors and sensors: open loop vs the "
+             "feedback controller")
+    robust.add_argument("--body", default="nam2003",
+                        help="the nominal body: a preset or a TOML file (default nam2003)")
+    robust.add_argument("--momentum", type=parse_number, default=75.0, metavar="P0",
+                        help="nominal angular momentum about the CG, kg·m²/s (default 75)")
+    robust.add_argument("--u-max", type=parse_number, default=5.0, metavar="RATE",
+                        help="joint speed bound, rad/s (default 5)")
+    robust.add_argument("--drop", type=parse_number, default=10.0, metavar="H",
+                        help="CG height at takeoff above the CG at entry, m (default 10)")
+    robust.add_argument("--takeoff-velocity", type=parse_number, default=5.0, metavar="VZ",
+                        help="vertical velocity of the CG at takeoff, m/s (default 5)")
+    robust.add_argument("--somersaults", type=parse_number, default=1.5, metavar="N",
+                        help="turns along the momentum (default 1.5)")
+    robust.add_argument("--takeoff-posture", type=_vector(parse_angle, ("PSI1", "PSI2", "THETA")),
+                        default=(-0.5, 0.0, -0.5 * math.pi), metavar="PSI1 PSI2 THETA",
+                        help="rad (default -0.5 0 -pi/2)")
+    robust.add_argument("--entry-joints", type=_vector(parse_angle, ("PSI1", "PSI2")),
+                        default=(0.0, 0.0), metavar="PSI1 PSI2", help="rad (default 0 0)")
+    robust.add_argument("--trials", type=_integer, default=100, metavar="N",
+                        help="perturbed dives (default 100)")
+    robust.add_argument("--seed", type=_integer, default=0, metavar="S", help="default 0")
+    robust.add_argument("--perturbation", type=parse_number, default=0.10, metavar="F",
+                        help="relative size of the mass, inertia and momentum draws; lengths "
+                             "at 0.3 F (default 0.10)")
+    robust.add_argument("--reversal-time", type=parse_number, default=0.05, metavar="S",
+                        help="s for the motors to reverse a joint from -u_max to +u_max: sets "
+                             "their torque limits (default 0.05)")
+    robust.add_argument("--latency", type=parse_number, default=0.002, metavar="S",
+                        help="the sensors' latency, s (default 0.002)")
+    robust.add_argument("--jobs", type=_integer, metavar="J",
+                        help="processes (default: the machine's cores)")
+    robust.add_argument("--out", help="write the figures into this folder: the landing errors' "
+                                      "CDF, the success rate at 5, 10, 15, 20 %% and one dive")
+    robust.add_argument("--dpi", type=_integer, default=300,
+                        help="resolution of the PNG figures, 50 to 1200 (default 300)")
 
     commands.add_parser(
         "reproduce", parents=[figures, no_mp4, quiet],

@@ -1,0 +1,566 @@
+r"""Control layer: feedback that lands a dive on a robot that is not the model.
+
+:class:`Controller` closes the loop the paper's plan leaves open. At reset it
+plans the nominal motion: the two-switch plan from the measured takeoff
+state at the lowest joint speed that lands at the flight time (eq. 34 with
+the speed as the free parameter, :func:`~somersault.planners.bang_bang.speed_for_final_time`).
+At every tick it reads the robot's sensors (a mapping with ``theta``,
+``theta_rate``, ``psi`` and ``psi_rate``, SI units, noisy and late) and
+
+1. estimates the angular momentum online through eq. (1)/(2):
+   θ̇ − γ2 ψ̇1 − γ3 ψ̇2 = P0 · m0 / (m0 Ja + a(ψ)) is linear in P0, so a
+   recursive least-squares fit with forgetting (time constant
+   ``momentum_time``) follows it from the measured rates
+   (:attr:`Controller.momentum_estimate`). On a body whose masses differ
+   from the model's this is the momentum with which the *model* turns as the
+   robot is measured to turn: scaling every mass and P0 alike leaves the
+   motion unchanged, so a robot's true P0 is observable only where its
+   masses are known;
+2. estimates the state now: θ by a complementary filter of the gyro and the
+   orientation sensor (time constant ``attitude_time``), ψ from the
+   encoders, both carried over the sensors' ``latency`` along the commands
+   sent since (each joint's rate moving towards each command at the motors'
+   acceleration 2 u_max / ``reversal_time``, θ along eq. 2);
+3. every ``correction_period`` takes one damped Gauss–Newton step (a
+   real-time iteration) on corrections to the nominal joint rates, constant
+   on each of ``segments`` pieces of the flight: the least ∫|δu|² dt that
+   cancels the model's landing error (ψ1, ψ2, θ at the flight time,
+   predicted from the estimate with the estimated P0 by Gauss–Legendre
+   quadrature of eq. 2, the motors' lag included), with the corrections
+   kept within ±u_max, a trust region on each step and, in the last
+   ``final_hold`` seconds, the joints alone;
+4. commands the nominal rates plus the corrections, averaged over the tick
+   (``period``, a zero-order hold), each switch of the nominal issued early
+   by half the time the motors need for it, so that a torque-limited servo
+   cuts the plan's corner symmetrically.
+
+Where no speed up to u_max lands at the flight time, the nominal is the plan
+whose final time comes nearest it and :attr:`Controller.reachable` is False
+(the corrections then do what they can). A measurement with a missing key or
+a value that is not finite is skipped: the estimate is carried forward along
+the commands (:attr:`Controller.skipped` counts them). The controller needs
+NumPy and SciPy only, so it can run on a robot's own computer::
+
+    controller = Controller(body, target, u_max=5.0, flight_time=2.0258,
+                            period=1e-3, latency=2e-3, reversal_time=0.05)
+    controller.reset(0.0, sensors())
+    while flying:
+        motors.command(controller.step(clock(), sensors()))
+
+:class:`OpenLoop` plays a plan's rates, for comparison.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections import deque
+from collections.abc import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._namespace import public_dir
+from .._validation import (angle_vector, check_plan, finite_scalar, integer_option,
+                           momentum_value, positive_scalar, rate_bound)
+from ..body import Body
+from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients
+from ..errors import InvalidInputError, MISSING, UnreachableTargetError
+from ..planners.bang_bang import (SPEED_GRID, plan_bang_bang, speed_for_final_time,
+                                  two_switch_time)
+
+__all__ = ["Controller", "OpenLoop", "MEASUREMENT_KEYS"]
+
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(4)
+_NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS  # Gauss–Legendre on [0, 1]
+
+TRUST = 0.05
+"""The largest change of a correction at one step, as a fraction of u_max."""
+
+MEASUREMENT_KEYS = ("theta", "theta_rate", "psi", "psi_rate")
+"""What a measurement holds: θ (rad), θ̇ (rad/s), ψ (rad, shape (2,)), ψ̇ (rad/s, shape (2,))."""
+
+
+class _Schedule:
+    """A plan's joint rates as two step functions, each switch moved earlier by its lead.
+
+    ``starts`` are the plan's arc starts (s, absolute), ``rates`` the arcs'
+    (ψ̇1, ψ̇2); joint j's switch k is moved earlier by |Δu_kj| / (2 a), a the
+    motors' joint acceleration (``inf``: no lead). ``psi_at`` gives the
+    plan's own (unmoved) joint path, piecewise linear.
+    """
+
+    def __init__(self, start: float, x0, arcs, acceleration: float):
+        self.end = start + arcs[-1].t_end
+        self.times = [start + arc.t_start for arc in arcs]
+        self.rates = [arc.u for arc in arcs]
+        self.psi = [np.array(x0[:2], dtype=float)]
+        for arc in arcs[:-1]:
+            self.psi.append(self.psi[-1] + (arc.t_end - arc.t_start) * np.asarray(arc.u))
+        self.switches = []
+        for j in range(2):
+            times, values = [], [arcs[0].u[j]]
+            for k in range(1, len(arcs)):
+                jump = arcs[k].u[j] - values[-1]
+                if jump != 0.0:
+                    times.append(self.times[k] - abs(jump) / (2.0 * acceleration))
+                    values.append(arcs[k].u[j])
+            if values[-1] != 0.0:  # at rest once the plan ends
+                times.append(self.end)
+                values.append(0.0)
+            self.switches.append((times, values))
+
+    def rates_at(self, t: float) -> NDArray:
+        return np.array([values[bisect.bisect_right(times, t)]
+                         for times, values in self.switches])
+
+    def mean_rates(self, t: float, period: float) -> NDArray:
+        """The rates' mean over [t, t + period] (their value at t where period is 0)."""
+        end = min(t + period, self.end)  # the last tick is cut at the plan's end
+        if end <= t:
+            return self.rates_at(t)
+        period = end - t
+        means = []
+        for times, values in self.switches:
+            k = bisect.bisect_right(times, t)
+            total, start = 0.0, t
+            while k < len(times) and times[k] < end:
+                total += values[k] * (times[k] - start)
+                start = times[k]
+                k += 1
+            means.append((total + values[k] * (end - start)) / period)
+        return np.array(means)
+
+    def psi_at(self, t: float) -> NDArray:
+        k = max(bisect.bisect_right(self.times, t) - 1, 0)
+        return self.psi[k] + (min(t, self.end) - self.times[k]) * np.asarray(self.rates[k])
+
+
+def _measured(measurement) -> tuple[float, float, NDArray, NDArray] | None:
+    """(θ, θ̇, ψ, ψ̇) from a measurement, or None if a key is missing or a value not finite."""
+    if not isinstance(measurement, Mapping):
+        return None
+    try:
+        theta = float(measurement["theta"])
+        theta_rate = float(measurement["theta_rate"])
+        psi = np.asarray(measurement["psi"], dtype=float).reshape(2)
+        psi_rate = np.asarray(measurement["psi_rate"], dtype=float).reshape(2)
+    except (KeyError, TypeError, ValueError):
+        return None
+    if not all(map(math.isfinite, (theta, theta_rate, psi[0], psi[1], psi_rate[0],
+                                   psi_rate[1]))):
+        return None
+    return theta, theta_rate, psi, psi_rate
+
+
+class Controller:
+    """Feedback that lands the body on ``target`` at the flight time (see the module docstring).
+
+    Parameters
+    ----------
+    body : Body
+        The nominal body, the controller's model.
+    target : array_like, shape (3,)
+        The entry state (ψ1, ψ2, θ), rad; θ absolute (1.5 somersaults from
+        −π/2 is 5π/2).
+    u_max : float
+        The joints' speed limit (rad/s); every command is within ±u_max.
+    flight_time : float or None
+        Time from takeoff to entry (s); None: the two-switch plan's own time
+        at u_max from the first measurement (free final time).
+    period : float
+        s each command is held (the control period, a zero-order hold): the
+        command is the planned rates' mean over it (0: their value at t).
+    segments : int
+        Pieces of the flight on which the correction of the joint rates is
+        constant.
+    latency : float
+        s by which the measurements are late.
+    reversal_time : float
+        s the motors need to reverse a joint from −u_max to +u_max (0: instant).
+    momentum_time : float
+        s, the forgetting time constant of the momentum estimate.
+    attitude_time : float
+        s, the time constant with which the orientation sensor corrects the
+        gyro's integral (0: the orientation sensor alone).
+    final_hold : float
+        s before the flight time after which only the joints are corrected
+        (the body angle can no longer be).
+    gain : float
+        The fraction of the Gauss–Newton step taken at each correction (1: the
+        whole step; less damps the loop against noise and delay).
+    correction_period : float
+        s between two corrections (0: at every tick); the ticks between only
+        estimate and command (a correction costs about ten of them).
+    """
+
+    def __init__(self, body: Body, target, *, u_max: float, flight_time: float | None = None,
+                 period: float = 1e-3, segments: int = 40, latency: float = 0.0,
+                 reversal_time: float = 0.0,
+                 momentum_time: float = 0.3, attitude_time: float = 0.02,
+                 final_hold: float = 0.05, gain: float = 0.5,
+                 correction_period: float = 0.005):
+        if not isinstance(body, Body):
+            raise InvalidInputError("body", body, "must be a somersault.Body")
+        self.body = body
+        self.target = angle_vector("target", target, 3)
+        self.u_max = rate_bound("u_max", u_max)
+        self.flight_time = None if flight_time is None else positive_scalar("flight_time",
+                                                                            flight_time)
+        self.segments = integer_option("segments", segments, 1, 10_000)
+        for name, value in (("period", period), ("latency", latency),
+                            ("reversal_time", reversal_time),
+                            ("momentum_time", momentum_time), ("attitude_time", attitude_time),
+                            ("final_hold", final_hold), ("gain", gain),
+                            ("correction_period", correction_period)):
+            number = finite_scalar(name, value)
+            if number < 0.0:
+                raise InvalidInputError(name, value, "must be >= 0")
+            setattr(self, name, number)
+        if self.momentum_time == 0.0:
+            raise InvalidInputError("momentum_time", momentum_time, "must be > 0")
+        self._acceleration = (math.inf if self.reversal_time == 0.0
+                              else 2.0 * self.u_max / self.reversal_time)
+        self._unit = momentum_map_coefficients(body, 1.0)  # γ per unit of P0 in its q[12]
+        self._started = False
+
+    # -- the estimates -------------------------------------------------------------------
+
+    @property
+    def momentum_estimate(self) -> float:
+        """The current estimate of P0 (kg·m²/s), in the model's terms (see the module docstring)."""
+        self._check_started()
+        return self._sum_wy / self._sum_ww
+
+    @property
+    def state_estimate(self) -> NDArray:
+        """The current estimate of (ψ1, ψ2, θ) at the time of the last step (rad), shape (3,)."""
+        self._check_started()
+        return np.array([*self._psi, self._theta])
+
+    @property
+    def plan(self):
+        """The nominal plan the corrections are added to (a two-switch plan)."""
+        self._check_started()
+        return self._plan
+
+    @property
+    def predicted_error(self) -> NDArray:
+        """The model's landing error (rad, shape (3,)) from the last estimate, before its step."""
+        self._check_started()
+        return self._residual.copy()
+
+    def _check_started(self) -> None:
+        if not self._started:
+            raise InvalidInputError("controller", self, "must be reset(t0, measurement) first")
+
+    def _update_momentum(self, psi: NDArray, theta_rate: float, psi_rate: NDArray,
+                         dt: float) -> None:
+        unit, gamma2, gamma3 = gammas(self._unit, float(psi[0]), float(psi[1]), math)
+        y = theta_rate - gamma2 * psi_rate[0] - gamma3 * psi_rate[1]  # eq. (2): = P0 · unit
+        forget = math.exp(-dt / self.momentum_time)
+        self._sum_wy = forget * self._sum_wy + unit * y
+        self._sum_ww = forget * self._sum_ww + unit * unit
+
+    # -- the loop ------------------------------------------------------------------------
+
+    def reset(self, t0: float, measurement) -> None:
+        """Start a flight at time ``t0`` (s since takeoff) from a first measurement.
+
+        Plans the nominal motion: the two-switch plan from the measured state
+        at the lowest joint speed that lands at the flight time (or, where
+        none does, the speed whose plan ends nearest it, and
+        :attr:`reachable` is False).
+
+        Raises
+        ------
+        InvalidInputError
+            The measurement lacks a key of :data:`MEASUREMENT_KEYS` or holds a
+            value that is not finite (the first one cannot be skipped).
+        UnreachableTargetError
+            No two-switch plan reaches the target from the measured state.
+        """
+        t0 = finite_scalar("t0", t0)
+        read = _measured(measurement)
+        if read is None:
+            raise InvalidInputError("measurement", measurement,
+                                    f"must hold finite {', '.join(MEASUREMENT_KEYS)} "
+                                    "(psi and psi_rate of shape (2,))")
+        theta, theta_rate, psi, psi_rate = read
+        self._sum_wy, self._sum_ww = 0.0, 0.0
+        self._update_momentum(psi, theta_rate, psi_rate, math.inf)
+        momentum = momentum_value("momentum estimate", self._sum_wy / self._sum_ww)
+        self._t = t0
+        self._filtered = theta
+        self._theta_rate = theta_rate
+        self._measured_psi, self._measured_rate = psi, psi_rate
+        delay = round(self.latency / self.period) if self.period > 0.0 else 0
+        self._recent = deque([np.zeros(2)] * delay, maxlen=delay)
+        self._predict_now()
+        x = (float(self._psi[0]), float(self._psi[1]), self._theta)
+        self.reachable = True
+        if self.flight_time is None:
+            speed = self.u_max
+        else:
+            remaining = self.flight_time - t0
+            try:
+                speed = speed_for_final_time(self.body, x, self.target, u_max=self.u_max,
+                                             momentum=momentum, final_time=remaining)
+            except UnreachableTargetError:
+                speed = self._nearest_speed(x, momentum, remaining)
+                if speed is None:
+                    raise
+                self.reachable = False
+        self._plan = plan_bang_bang(self.body, x, self.target, u_max=speed, momentum=momentum)
+        end = t0 + (self._plan.T if self.flight_time is None or not self.reachable
+                    else self.flight_time - t0)
+        self._build(t0, end)
+        self.skipped = 0
+        self._command = np.zeros(2)
+        self._started = True
+        for _ in range(8):  # the nominal lands in the model: this settles the rounding
+            self._correct(t0)
+        self._last_correction = t0
+
+    def _build(self, t0: float, end: float) -> None:
+        """The flight's pieces: the nominal's arcs cut at the segments' bounds."""
+        self._end = end
+        self._schedule = _Schedule(t0, self._plan.x0, self._plan.arcs, self._acceleration)
+        bounds = np.linspace(t0, end, self.segments + 1)
+        arc_starts = [t0 + arc.t_start for arc in self._plan.arcs]
+        cuts = np.unique(np.concatenate([bounds, [a for a in arc_starts if t0 < a < end]]))
+        self._cuts = cuts
+        middles = 0.5 * (cuts[:-1] + cuts[1:])
+        self._piece_segment = np.minimum(
+            np.searchsorted(bounds, middles, side="right") - 1, self.segments - 1)
+        arc_index = np.searchsorted(arc_starts, middles, side="right") - 1
+        self._piece_rate = np.array([self._plan.arcs[i].u for i in arc_index])
+        self._correction = np.zeros((self.segments, 2))
+        low = np.full((self.segments, 2), np.inf)
+        high = np.full((self.segments, 2), -np.inf)
+        np.minimum.at(low, self._piece_segment, self._piece_rate)
+        np.maximum.at(high, self._piece_segment, self._piece_rate)
+        self._lower = -self.u_max - low
+        self._upper = self.u_max - high
+        self._bounds = bounds
+        self._residual = np.zeros(3)
+
+    def step(self, t: float, measurement) -> NDArray:
+        """The joint-rate command (rad/s, shape (2,), within ±u_max) at time ``t`` (s).
+
+        ``measurement`` as for :meth:`reset`; one with a missing key or a
+        value that is not finite is skipped (the estimate is carried forward).
+        """
+        self._check_started()
+        t = float(t)
+        dt = t - self._t
+        if not dt >= 0.0:
+            raise InvalidInputError("t", t, f"must not go back in time (the last step was at "
+                                    f"{self._t!r} s)")
+        read = _measured(measurement)
+        if read is None:
+            self.skipped += 1
+            self._filtered += self._theta_rate * dt
+            self._measured_psi = self._measured_psi + self._measured_rate * dt
+        else:
+            theta, theta_rate, psi, psi_rate = read
+            self._update_momentum(psi, theta_rate, psi_rate, dt)
+            # The filter follows θ at the measurements' time: the gyro's newest rate
+            # over the tick (the rate the last command gave), pulled towards the
+            # orientation sensor.
+            predicted = self._filtered + theta_rate * dt
+            blend = 1.0 if self.attitude_time == 0.0 else 1.0 - math.exp(-dt / self.attitude_time)
+            self._filtered = predicted + blend * (theta - predicted)
+            self._theta_rate = theta_rate
+            self._measured_psi, self._measured_rate = psi, psi_rate
+        self._t = t
+        self._predict_now()
+        if t < self._end:
+            if t - self._last_correction >= self.correction_period - 1e-12:
+                self._correct(t)
+                self._last_correction = t
+            command = self._schedule.mean_rates(t, self.period) + self._mean_correction(t)
+        else:
+            command = np.zeros(2)
+        self._command = np.clip(command, -self.u_max, self.u_max)
+        self._recent.append(self._command)
+        return self._command.copy()
+
+    def _predict_now(self) -> None:
+        """The state now from the late measurement and the commands sent since it was taken.
+
+        Each joint's rate goes from the measured one towards each command at
+        the motors' acceleration (2 u_max / reversal_time); the body angle
+        follows eq. (2) along it (one midpoint per tick). On plain floats: a
+        few commands per tick.
+        """
+        psi1, psi2 = float(self._measured_psi[0]), float(self._measured_psi[1])
+        rate1, rate2 = float(self._measured_rate[0]), float(self._measured_rate[1])
+        theta = self._filtered
+        a, h = self._acceleration, self.period
+        q = self._unit[:12] + (self._unit[12] * (self._sum_wy / self._sum_ww),)
+        for command in self._recent:
+            moves = []
+            for rate, target in ((rate1, float(command[0])), (rate2, float(command[1]))):
+                gap = target - rate
+                if math.isinf(a):  # the rate jumps to the command
+                    ramp, step = 0.0, gap
+                else:
+                    ramp = min(abs(gap) / a, h)
+                    step = math.copysign(a * ramp, gap)
+                moves.append((rate * h + step * (h - 0.5 * ramp), rate + step))
+            (moved1, rate1), (moved2, rate2) = moves
+            g1, g2, g3 = gammas(q, psi1 + 0.5 * moved1, psi2 + 0.5 * moved2, math)
+            theta += g1 * h + g2 * moved1 + g3 * moved2
+            psi1, psi2 = psi1 + moved1, psi2 + moved2
+        self._psi = np.array([psi1, psi2])
+        self._theta = theta
+        self._rate = np.array([rate1, rate2])
+
+    def _mean_correction(self, t: float) -> NDArray:
+        """The corrections' mean over the tick [t, t + period] (their value at t if 0)."""
+        bounds = self._bounds
+        k = min(int(np.searchsorted(bounds, t, side="right")) - 1, self.segments - 1)
+        end = min(t + self.period, self._end)
+        if end <= bounds[k + 1] or k + 1 == self.segments:
+            return self._correction[k]
+        split = bounds[k + 1]
+        return ((split - t) * self._correction[k] + (end - split) * self._correction[k + 1]) \
+            / (end - t)
+
+    def _correct(self, t: float) -> None:
+        """One Gauss–Newton step on the corrections: the model's landing from the estimate."""
+        J, residual, first_segment, columns, spent = self._predict(t)
+        self._step(t, J, residual, first_segment, columns, spent)
+
+    def _predict(self, t: float):
+        """The model's landing error from the estimate at ``t``, and its Jacobian."""
+        cuts = self._cuts
+        first = int(np.searchsorted(cuts, t, side="right")) - 1
+        h = np.diff(cuts[first:])
+        h[0] = cuts[first + 1] - t
+        segment = self._piece_segment[first:]
+        u = self._piece_rate[first:] + self._correction[segment]
+        travel = u * h[:, None]
+        psi_start = self._psi + np.cumsum(travel, axis=0) - travel
+        psi = psi_start[:, None, :] + travel[:, None, :] * _NODES[None, :, None]
+        momentum = self._sum_wy / self._sum_ww
+        q = self._unit[:12] + (self._unit[12] * momentum,)
+        gamma, d1, d2 = gamma_gradients(q, psi[..., 0], psi[..., 1])
+        gradients = (d1, d2)
+        g1, g2, g3 = gamma
+        rate = g1 + g2 * u[:, None, 0] + g3 * u[:, None, 1]
+        weights = h[:, None] * _WEIGHTS[None, :]
+        theta_end = self._theta + np.sum(weights * rate)
+        psi_end = self._psi + travel.sum(axis=0)
+        if not math.isinf(self._acceleration):
+            # The motors reach the first piece's rates from the present ones at their
+            # acceleration: the joints fall behind by the ramp's triangle, and the
+            # body's reaction with them.
+            gap = u[0] - self._rate
+            lag = -gap * np.abs(gap) / (2.0 * self._acceleration)
+            psi_end = psi_end + lag
+            theta_end += g2[0, 0] * lag[0] + g3[0, 0] * lag[1]
+        target = self.target
+        residual = np.array([psi_end[0] - target[0], psi_end[1] - target[1],
+                             theta_end - target[2]])
+        self._residual = residual
+        return self._jacobian(h, segment, u, weights, gamma, gradients)
+
+    def _jacobian(self, h, segment, u, weights, gamma, gradients):
+        """The landing's derivatives along the corrections of the segments left."""
+        g1, g2, g3 = gamma
+        d1, d2 = gradients
+        residual = self._residual
+        first_segment = segment[0]
+        columns = self.segments - first_segment
+        local = segment - first_segment
+        spent = np.zeros((len(h), columns))
+        spent[np.arange(len(h)), local] = h
+        before = np.cumsum(spent, axis=0) - spent  # time each segment took before each piece
+        jacobian = np.zeros((3, 2 * columns))
+        for j, (gamma_j, gradient) in enumerate(((g2, d1), (g3, d2))):
+            d_rate = gradient[0] + gradient[1] * u[:, None, 0] + gradient[2] * u[:, None, 1]
+            p = np.sum(weights * d_rate, axis=1)
+            qr = np.sum(weights * (d_rate * (h[:, None] * _NODES[None, :]) + gamma_j), axis=1)
+            row = p @ before
+            np.add.at(row, local, qr)
+            jacobian[2, j::2] = row
+            jacobian[j, j::2] = spent.sum(axis=0)
+        return jacobian, residual, first_segment, columns, spent
+
+    def _step(self, t, jacobian, residual, first_segment, columns, spent) -> None:
+        rows = slice(0, 3) if columns >= 2 and self._end - t > self.final_hold else slice(0, 2)
+        J = jacobian[rows]
+        r = residual[rows]
+        # The least ∫|δc|² dt that cancels the residual (a column's weight is the
+        # time its segment has left), with the corrections at their bounds held
+        # there and the rest solved again.
+        duration = np.repeat(spent.sum(axis=0), 2)
+        current = self._correction[first_segment:].ravel()
+        lower = self._lower[first_segment:].ravel()
+        upper = self._upper[first_segment:].ravel()
+        free = duration > 0.0
+        updated = current
+        for _ in range(3):
+            weights_free = np.where(free, duration, 0.0)
+            gram = (J * weights_free) @ J.T
+            gram[np.diag_indices_from(gram)] += 1e-12 * (np.trace(gram) + 1e-30)
+            held = ~free
+            fixed = J[:, held] @ (updated[held] - current[held]) if held.any() else 0.0
+            delta = -self.gain * weights_free * (J.T @ np.linalg.solve(gram, r + fixed))
+            largest = np.max(np.abs(delta))
+            if largest > TRUST * self.u_max:  # a trust region: no rate jumps by more
+                delta *= TRUST * self.u_max / largest
+            trial = np.where(free, current + delta, updated)
+            outside = free & ((trial < lower) | (trial > upper))
+            updated = np.clip(trial, lower, upper)
+            if not outside.any():
+                break
+            free = free & ~outside
+            if not free.any():
+                break
+        self._correction[first_segment:] = updated.reshape(columns, 2)
+
+    def _nearest_speed(self, x, momentum: float, remaining: float) -> float | None:
+        """The grid speed whose plan's time is nearest ``remaining`` (best effort), or None."""
+        times = [(abs(two_switch_time(self.body, x, self.target, u_max=s * self.u_max,
+                                      momentum=momentum) - remaining), s * self.u_max)
+                 for s in SPEED_GRID]
+        times = [(miss, s) for miss, s in times if math.isfinite(miss)]
+        return min(times)[1] if times else None
+
+
+class OpenLoop:
+    """A plan's joint rates played back, with no feedback: ``step(t, measurement) -> u(t)``.
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan of constant-rate arcs (two-switch, min-effort); its rates are
+        commanded from ``t0`` (the time of :meth:`reset`) on, and zero after
+        it ends.
+    period : float
+        s each command is held: the command is the rates' mean over it (0:
+        their value at t).
+    """
+
+    def __init__(self, plan, period: float = 0.0):
+        check_plan("plan", plan)
+        self.plan = plan
+        self.period = finite_scalar("period", period)
+        if self.period < 0.0:
+            raise InvalidInputError("period", period, "must be >= 0")
+        self._schedule = None
+
+    def reset(self, t0: float, measurement=MISSING) -> None:
+        self._schedule = _Schedule(finite_scalar("t0", t0), self.plan.x0, self.plan.arcs,
+                                   math.inf)
+
+    def step(self, t: float, measurement=MISSING) -> NDArray:
+        if self._schedule is None:
+            raise InvalidInputError("controller", self, "must be reset(t0) first")
+        return self._schedule.mean_rates(float(t), self.period)
+
+
+__dir__ = public_dir(__all__)

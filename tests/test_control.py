@@ -1,0 +1,226 @@
+"""The feedback controller: on the model itself, on the MuJoCo robot, and against bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from somersault import Body, simulate
+from somersault.cli import EXIT_USAGE, main
+from somersault.control import Controller, OpenLoop
+from somersault.dynamics import body_rate
+from somersault.dive import Flight
+from somersault.errors import InvalidInputError
+from somersault.planners.bang_bang import plan_bang_bang, speed_for_final_time
+
+FLIGHT_TIME = Flight(takeoff_velocity=5.0, drop=10.0).flight_time
+X0 = (-0.5, 0.0, -0.5 * math.pi)
+TARGET = (0.0, 0.0, -0.5 * math.pi + 3.0 * math.pi)
+P0, U_MAX, PERIOD = 75.0, 5.0, 1e-3
+
+
+def _measurement(body, x, u, momentum):
+    return {"theta": x[2], "theta_rate": float(body_rate(body, x, u, momentum)),
+            "psi": np.array(x[:2]), "psi_rate": np.array(u)}
+
+
+def _fly_the_model(body, controller, momentum, flight_time=FLIGHT_TIME):
+    """The plant is eq. (3) itself: each command held over its tick, integrated to 1e-12."""
+    x, u, t = np.array(X0), np.zeros(2), 0.0
+    controller.reset(0.0, _measurement(body, x, u, momentum))
+    while t < flight_time - 1e-12:
+        u = np.asarray(controller.step(t, _measurement(body, x, u, momentum)))
+        assert np.all(np.abs(u) <= U_MAX)
+        h = min(PERIOD, flight_time - t)
+        held = u.copy()
+        x = simulate(body, x, lambda _t, _x: held, (t, t + h), momentum=momentum,
+                     rtol=1e-12, atol=1e-12).x[-1]
+        t += h
+    return x
+
+
+@pytest.fixture(scope="module")
+def nam2003():
+    return Body.nam2003()
+
+
+def test_on_the_model_itself_the_closed_loop_lands_to_1e_6_like_the_open_loop(nam2003):
+    speed = speed_for_final_time(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
+                                 final_time=FLIGHT_TIME)
+    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=speed, momentum=P0)
+    open_end = _fly_the_model(nam2003, OpenLoop(nominal, period=PERIOD), P0)
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD, attitude_time=0.0)
+    closed_end = _fly_the_model(nam2003, controller, P0)
+    assert np.max(np.abs(closed_end - TARGET)) <= 1e-6
+    assert np.max(np.abs(open_end - TARGET)) <= 1e-4  # the open loop: the ticks' rounding
+    assert controller.reachable and controller.skipped == 0
+    assert controller.momentum_estimate == pytest.approx(P0, rel=1e-9)
+
+
+def test_on_the_model_a_wrong_momentum_is_found_and_the_dive_still_lands(nam2003):
+    """The controller plans with the momentum it measures, and corrects as it learns it."""
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD, attitude_time=0.0)
+    end = _fly_the_model(nam2003, controller, 0.93 * P0)
+    assert np.max(np.abs(end - TARGET)) <= 1e-5
+    assert controller.momentum_estimate == pytest.approx(0.93 * P0, rel=1e-9)
+
+
+
+
+@pytest.fixture(scope="module")
+def headline_trial():
+    pytest.importorskip("mujoco")
+    from somersault.robustness import Study, trial
+
+    return trial(Study(), 0, record=True)
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_a_perturbed_dive_the_open_loop_misses_lands_closed_loop(headline_trial):
+    from somersault.robustness import SUCCESS_JOINTS, SUCCESS_THETA
+
+    open_loop, closed_loop, controller = headline_trial
+    assert np.degrees(np.max(np.abs(open_loop.final_error))) > 10.0
+    theta, *joints = np.degrees(np.abs(closed_loop.final_error[[2, 0, 1]]))
+    assert theta <= SUCCESS_THETA and max(joints) <= SUCCESS_JOINTS
+    assert np.all(np.abs(closed_loop.commands) <= U_MAX)
+    assert controller.skipped == 0
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_the_momentum_estimate_converges_to_the_true_momentum(nam2003):
+    """With the masses known (only P0 drawn wrong), the estimate is the robot's P0 to 0.5 %.
+
+    With the masses wrong too it is the momentum the model needs to turn as the
+    robot does (P0 and every mass scaled alike give the same motion).
+    """
+    pytest.importorskip("mujoco")
+    from somersault.verification.robot import RobotSettings, fly
+
+    true_momentum = 1.08 * P0
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD, latency=0.002, reversal_time=0.05)
+    flight = fly(nam2003, true_momentum, X0, TARGET, FLIGHT_TIME, controller, u_max=U_MAX,
+                 settings=RobotSettings(), seed=3, takeoff_velocity=5.0)
+    assert controller.momentum_estimate == pytest.approx(true_momentum, rel=5e-3)
+    assert np.degrees(np.max(np.abs(flight.final_error))) <= 1.0
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_the_motors_reverse_a_joint_in_the_reversal_time(nam2003):
+    """The torque limit makes a full reversal take at most about the reversal time."""
+    pytest.importorskip("mujoco")
+    from somersault.verification.robot import RobotSettings, fly
+
+    class Reverse:
+        def reset(self, t0, measurement):
+            self.rates = []
+
+        def step(self, t, measurement):
+            self.rates.append((t, measurement["psi_rate"][0]))
+            return np.array([-U_MAX if t < 0.1 else U_MAX, 0.0])
+
+    settings = RobotSettings().ideal
+    reverse = Reverse()
+    fly(nam2003, P0, X0, TARGET, 0.25, reverse, u_max=U_MAX, settings=settings)
+    t, rate = np.array(reverse.rates).T
+    before, after = rate[np.searchsorted(t, 0.099)], rate[-1]
+    # A velocity servo without integral action: the body's reaction leaves a few % of lag.
+    assert before == pytest.approx(-U_MAX, rel=0.05) and after == pytest.approx(U_MAX, rel=0.05)
+    def crossing(share):
+        return t[np.argmax((t > 0.1) & (rate >= before + share * (after - before)))]
+
+    # At the torque limit the rate ramps: 10 % to 90 % of the swing in at most 0.8 of the
+    # reversal time (the joint's effective inertia is the largest in no posture of this one).
+    rise = crossing(0.9) - crossing(0.1)
+    assert 0.2 * settings.reversal_time <= rise <= 0.8 * settings.reversal_time
+
+
+def test_a_measurement_that_is_missing_or_not_finite_is_skipped_not_a_crash(nam2003):
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD)
+    good = _measurement(nam2003, np.array(X0), np.zeros(2), P0)
+    with pytest.raises(InvalidInputError) as info:
+        controller.reset(0.0, {key: value for key, value in good.items() if key != "psi"})
+    assert info.value.field == "measurement"
+    with pytest.raises(InvalidInputError) as info:
+        controller.step(0.0, good)
+    assert info.value.field == "controller"
+    controller.reset(0.0, good)
+    for t, bad in ((0.001, {**good, "theta": math.nan}), (0.002, {**good, "psi": [0.0]}),
+                   (0.003, None), (0.004, {**good, "psi_rate": [math.inf, 0.0]})):
+        command = controller.step(t, bad)
+        assert np.all(np.isfinite(command)) and np.all(np.abs(command) <= U_MAX)
+    assert controller.skipped == 4
+    with pytest.raises(InvalidInputError) as info:
+        controller.step(0.0, good)
+    assert info.value.field == "t"
+
+
+def test_a_flight_too_short_is_flown_best_effort_and_flagged(nam2003):
+    """1.5 s is below the two-switch family's shortest time here: the nearest is flown."""
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=1.5, period=PERIOD)
+    end = _fly_the_model(nam2003, controller, P0, flight_time=1.5)
+    assert not controller.reachable
+    assert np.all(np.isfinite(end))
+
+
+@pytest.mark.parametrize("field, value", [("u_max", -1.0), ("flight_time", 0.0),
+                                          ("segments", 0), ("latency", -0.001),
+                                          ("gain", math.nan), ("momentum_time", 0.0)])
+def test_bad_settings_name_their_field(nam2003, field, value):
+    options = {"u_max": U_MAX, "flight_time": FLIGHT_TIME, field: value}
+    with pytest.raises(InvalidInputError) as info:
+        Controller(nam2003, TARGET, **options)
+    assert info.value.field == field
+
+
+def test_bad_body_and_target(nam2003):
+    with pytest.raises(InvalidInputError) as info:
+        Controller("nam2003", TARGET, u_max=U_MAX)
+    assert info.value.field == "body"
+    with pytest.raises(InvalidInputError) as info:
+        Controller(nam2003, (0.0, 0.0), u_max=U_MAX)
+    assert info.value.field == "target"
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_the_robustness_command_prints_one_json_object(capsys):
+    pytest.importorskip("mujoco")
+    assert main(["robustness", "--trials", "2", "--jobs", "1", "--json", "--quiet"]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert summary["trials"] == 2 and summary["seed"] == 0
+    for loop in ("open_loop", "closed_loop"):
+        assert 0.0 <= summary[loop]["success_rate"] <= 1.0
+        for key in ("theta_error_deg", "joint_error_deg"):
+            stats = summary[loop][key]
+            assert stats["median"] <= stats["p95"] <= stats["p99"] <= stats["max"]
+    ticks = summary["closed_loop"]["tick_us"]
+    assert 0.0 < ticks["median"] <= ticks["p99"] <= ticks["p999"]
+    assert summary["settings"]["flight_time"] == pytest.approx(FLIGHT_TIME, rel=1e-12)
+    assert captured.err == ""
+
+
+@pytest.mark.parametrize("argv, field", [(["--trials", "0"], "trials"),
+                                         (["--perturbation", "1.5"], "perturbation"),
+                                         (["--latency", "-1"], "latency")])
+def test_the_robustness_command_refuses_bad_settings_in_one_line(capsys, argv, field):
+    assert main(["robustness", *argv]) == EXIT_USAGE
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("somersault: error: ") and field in err
+
+
+def test_a_study_needs_a_study():
+    from somersault.robustness import Study, study
+
+    with pytest.raises(InvalidInputError) as info:
+        study({"trials": 3})
+    assert info.value.field == "config"
+    assert dataclasses.replace(Study(), trials=3).trials == 3
