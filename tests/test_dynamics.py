@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -238,3 +240,24 @@ def test_momentum_from_kinematics_stays_at_p0_along_a_simulated_motion(nam2003):
 def test_a_body_turns_the_way_its_momentum_points(nam2003):
     assert body_rate(nam2003, [0, 0, 0], [0, 0], 70.0) > 0
     assert body_rate(nam2003, [0, 0, 0], [0, 0], -70.0) < 0
+
+
+def test_gamma_gradients_are_the_derivatives_of_eq_2(nam2003):
+    """Against central differences of gammas (h = 1e-6 rad) at random postures."""
+    from somersault.dynamics import gamma_gradients, gammas, momentum_map_coefficients
+
+    q = momentum_map_coefficients(nam2003, 70.0)
+    rng = np.random.default_rng(5)
+    psi1, psi2 = rng.uniform(-np.pi, np.pi, (2, 50))
+    gamma, d1, d2 = gamma_gradients(q, psi1, psi2)
+    np.testing.assert_allclose(np.array(gamma), np.array(gammas(q, psi1, psi2)), rtol=1e-14)
+    h = 1e-6
+    for derivative, step in ((d1, (h, 0.0)), (d2, (0.0, h))):
+        ahead = np.array(gammas(q, psi1 + step[0], psi2 + step[1]))
+        behind = np.array(gammas(q, psi1 - step[0], psi2 - step[1]))
+        np.testing.assert_allclose(np.array(derivative), (ahead - behind) / (2 * h),
+                                   rtol=1e-6, atol=1e-8)
+    on_floats = gamma_gradients(q, 0.3, -1.1, math)  # plain floats give the same numbers
+    on_arrays = gamma_gradients(q, np.array([0.3]), np.array([-1.1]))
+    for floats, arrays in zip(on_floats, on_arrays):
+        np.testing.assert_allclose(np.array(floats), np.ravel(arrays), rtol=1e-14)

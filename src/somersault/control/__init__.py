@@ -7,22 +7,24 @@ the speed as the free parameter, :func:`~somersault.planners.bang_bang.speed_for
 At every tick it reads the robot's sensors (a mapping with ``theta``,
 ``theta_rate``, ``psi`` and ``psi_rate``, SI units, noisy and late) and
 
-1. estimates the angular momentum online through eq. (1)/(2):
-   θ̇ − γ2 ψ̇1 − γ3 ψ̇2 = P0 · m0 / (m0 Ja + a(ψ)) is linear in P0, so a
-   recursive least-squares fit with forgetting (time constant
-   ``momentum_time``) follows it from the measured rates
-   (:attr:`Controller.momentum_estimate`). On a body whose masses differ
-   from the model's this is the momentum with which the *model* turns as the
-   robot is measured to turn: scaling every mass and P0 alike leaves the
-   motion unchanged, so a robot's true P0 is observable only where its
-   masses are known;
+1. estimates the angular momentum online through eq. (1): the model's
+   momentum of the measured rates, I(ψ) θ̇ − N1(ψ) ψ̇1 − N2(ψ) ψ̇2, is
+   fitted as P0 − ΔI θ̇ by recursive least squares with forgetting (time
+   constant ``momentum_time``), ΔI a constant inertia the robot has beyond
+   the model's (:attr:`Controller.momentum_estimate`,
+   :attr:`Controller.inertia_estimate`); the model then turns as the robot
+   is measured to, in the tucked postures as in the stretched ones. Where
+   the masses are the model's, P0 is the robot's; where they are not, P0
+   and ΔI are the model's equivalent: scaling every mass and P0 alike
+   leaves the motion unchanged, so a robot's true P0 is observable only
+   where its masses are known;
 2. estimates the state now: θ by a complementary filter of the gyro and the
    orientation sensor (time constant ``attitude_time``), ψ from the
    encoders, both carried over the sensors' ``latency`` along the commands
    sent since (each joint's rate moving towards each command at the motors'
    acceleration 2 u_max / ``reversal_time``, θ along eq. 2);
 3. every ``correction_period`` takes one damped Gauss–Newton step (a
-   real-time iteration) on corrections to the nominal joint rates, constant
+   real-time iteration, its prediction at one tick and its step at the next) on corrections to the nominal joint rates, constant
    on each of ``segments`` pieces of the flight: the least ∫|δu|² dt that
    cancels the model's landing error (ψ1, ψ2, θ at the flight time,
    predicted from the estimate with the estimated P0 by Gauss–Legendre
@@ -35,10 +37,12 @@ At every tick it reads the robot's sensors (a mapping with ``theta``,
    cuts the plan's corner symmetrically.
 
 Where no speed up to u_max lands at the flight time, the nominal is the plan
-whose final time comes nearest it and :attr:`Controller.reachable` is False
-(the corrections then do what they can). A measurement with a missing key or
-a value that is not finite is skipped: the estimate is carried forward along
-the commands (:attr:`Controller.skipped` counts them). The controller needs
+whose final time comes nearest it, and the corrections are solved from it
+before takeoff (:data:`RESET_STEPS` steps); :attr:`Controller.reachable`
+says whether the model then lands within :data:`REACH_TOLERANCE` (if not,
+the controller flies the least landing error it found, best effort). A
+measurement with a missing key or a value that is not finite is skipped: the
+estimate is carried forward along the commands (:attr:`Controller.skipped` counts them). The controller needs
 NumPy and SciPy only, so it can run on a robot's own computer::
 
     controller = Controller(body, target, u_max=5.0, flight_time=2.0258,
@@ -73,6 +77,15 @@ __all__ = ["Controller", "OpenLoop", "MEASUREMENT_KEYS"]
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(4)
 _NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS  # Gauss–Legendre on [0, 1]
+
+RESET_STEPS = 300
+"""Gauss–Newton steps at reset where the nominal two-switch plan cannot land."""
+
+REACH_TOLERANCE = 1e-4
+"""rad: the model's landing error below which a corrected nominal is said to land."""
+
+INERTIA_PRIOR = 1e-3
+"""The prior's weight on ΔI = 0, relative to the samples' (see Controller._update_momentum)."""
 
 TRUST = 0.05
 """The largest change of a correction at one step, as a fraction of u_max."""
@@ -190,8 +203,10 @@ class Controller:
         The fraction of the Gauss–Newton step taken at each correction (1: the
         whole step; less damps the loop against noise and delay).
     correction_period : float
-        s between two corrections (0: at every tick); the ticks between only
-        estimate and command (a correction costs about ten of them).
+        s between two corrections (0: as often as they go). A correction is
+        spread over two ticks: the prediction of the landing and its Jacobian
+        at one, the step at the next; the ticks between only estimate and
+        command.
     """
 
     def __init__(self, body: Body, target, *, u_max: float, flight_time: float | None = None,
@@ -230,7 +245,13 @@ class Controller:
     def momentum_estimate(self) -> float:
         """The current estimate of P0 (kg·m²/s), in the model's terms (see the module docstring)."""
         self._check_started()
-        return self._sum_wy / self._sum_ww
+        return self._momentum
+
+    @property
+    def inertia_estimate(self) -> float:
+        """ΔI (kg·m²): the constant inertia the fit adds to the model's (see the module)."""
+        self._check_started()
+        return self._inertia
 
     @property
     def state_estimate(self) -> NDArray:
@@ -256,11 +277,35 @@ class Controller:
 
     def _update_momentum(self, psi: NDArray, theta_rate: float, psi_rate: NDArray,
                          dt: float) -> None:
-        unit, gamma2, gamma3 = gammas(self._unit, float(psi[0]), float(psi[1]), math)
-        y = theta_rate - gamma2 * psi_rate[0] - gamma3 * psi_rate[1]  # eq. (2): = P0 · unit
+        """One sample of eq. (1) into the recursive least-squares fit of (P0, ΔI).
+
+        The model's momentum of the measured rates, ``y = I(ψ) θ̇ − N1(ψ) ψ̇1 −
+        N2(ψ) ψ̇2`` (nominal I, N), is fitted as ``P0 − ΔI θ̇``: a robot whose
+        inertia is the model's plus ΔI turns as the model would with that
+        inertia (the model's masses otherwise), so P0 and ΔI are the momentum
+        and the constant inertia that make the model turn as the robot is
+        measured to. A weak prior holds ΔI at 0 while θ̇ has not varied.
+        """
+        q = self._unit
+        cos1, cos2, cos12 = math.cos(psi[0]), math.cos(psi[1]), math.cos(psi[0] - psi[1])
+        d = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
+        n2 = q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12
+        n3 = q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12
+        m0 = q[12]  # m0 · P0 with P0 = 1
+        y = (d * theta_rate - n2 * psi_rate[0] - n3 * psi_rate[1]) / m0
         forget = math.exp(-dt / self.momentum_time)
-        self._sum_wy = forget * self._sum_wy + unit * y
-        self._sum_ww = forget * self._sum_ww + unit * unit
+        s = self._fit
+        s[0] = forget * s[0] + 1.0  # Σ φφᵀ and Σ φy with φ = (1, −θ̇)
+        s[1] = forget * s[1] - theta_rate
+        s[2] = forget * s[2] + theta_rate * theta_rate
+        s[3] = forget * s[3] + y
+        s[4] = forget * s[4] - theta_rate * y
+        prior = INERTIA_PRIOR * s[0] * max(theta_rate * theta_rate, 1e-12)
+        a, b, c = s[0], s[1], s[2] + prior
+        det = a * c - b * b
+        self._momentum = (c * s[3] - b * s[4]) / det
+        self._inertia = (a * s[4] - b * s[3]) / det
+        self._q = (q[0] + m0 * self._inertia,) + q[1:12] + (m0 * self._momentum,)
 
     # -- the loop ------------------------------------------------------------------------
 
@@ -287,9 +332,9 @@ class Controller:
                                     f"must hold finite {', '.join(MEASUREMENT_KEYS)} "
                                     "(psi and psi_rate of shape (2,))")
         theta, theta_rate, psi, psi_rate = read
-        self._sum_wy, self._sum_ww = 0.0, 0.0
+        self._fit = [0.0] * 5
         self._update_momentum(psi, theta_rate, psi_rate, math.inf)
-        momentum = momentum_value("momentum estimate", self._sum_wy / self._sum_ww)
+        momentum = momentum_value("momentum estimate", self._momentum)
         self._t = t0
         self._filtered = theta
         self._theta_rate = theta_rate
@@ -312,15 +357,20 @@ class Controller:
                     raise
                 self.reachable = False
         self._plan = plan_bang_bang(self.body, x, self.target, u_max=speed, momentum=momentum)
-        end = t0 + (self._plan.T if self.flight_time is None or not self.reachable
-                    else self.flight_time - t0)
+        end = t0 + (self._plan.T if self.flight_time is None else self.flight_time - t0)
         self._build(t0, end)
         self.skipped = 0
         self._command = np.zeros(2)
         self._started = True
-        for _ in range(8):  # the nominal lands in the model: this settles the rounding
+        # The nominal lands in the model, and a few steps settle the rounding; where
+        # it does not land, the corrections are solved from it before takeoff.
+        for _ in range(8 if self.reachable else RESET_STEPS):
             self._correct(t0)
+        if not self.reachable:  # the corrections may have found a landing after all
+            self._predict(t0)
+            self.reachable = bool(np.max(np.abs(self._residual)) <= REACH_TOLERANCE)
         self._last_correction = t0
+        self._pending = None
 
     def _build(self, t0: float, end: float) -> None:
         """The flight's pieces: the nominal's arcs cut at the segments' bounds."""
@@ -328,13 +378,16 @@ class Controller:
         self._schedule = _Schedule(t0, self._plan.x0, self._plan.arcs, self._acceleration)
         bounds = np.linspace(t0, end, self.segments + 1)
         arc_starts = [t0 + arc.t_start for arc in self._plan.arcs]
-        cuts = np.unique(np.concatenate([bounds, [a for a in arc_starts if t0 < a < end]]))
+        plan_end = t0 + self._plan.T  # a best-effort nominal may end before the flight
+        cuts = np.unique(np.concatenate([bounds, [a for a in arc_starts + [plan_end]
+                                                  if t0 < a < end]]))
         self._cuts = cuts
         middles = 0.5 * (cuts[:-1] + cuts[1:])
         self._piece_segment = np.minimum(
             np.searchsorted(bounds, middles, side="right") - 1, self.segments - 1)
         arc_index = np.searchsorted(arc_starts, middles, side="right") - 1
-        self._piece_rate = np.array([self._plan.arcs[i].u for i in arc_index])
+        self._piece_rate = np.array([self._plan.arcs[i].u if middle < plan_end else (0.0, 0.0)
+                                     for i, middle in zip(arc_index, middles)])
         self._correction = np.zeros((self.segments, 2))
         low = np.full((self.segments, 2), np.inf)
         high = np.full((self.segments, 2), -np.inf)
@@ -376,8 +429,13 @@ class Controller:
         self._t = t
         self._predict_now()
         if t < self._end:
-            if t - self._last_correction >= self.correction_period - 1e-12:
-                self._correct(t)
+            if self._pending is not None:  # the second half of a correction
+                self._step(*self._pending)
+                self._pending = None
+            elif t - self._last_correction >= self.correction_period - 1e-12:
+                # The first half: the prediction and its Jacobian; the step follows at the
+                # next tick (a correction in one tick would take the time of ten).
+                self._pending = (t, *self._predict(t))
                 self._last_correction = t
             command = self._schedule.mean_rates(t, self.period) + self._mean_correction(t)
         else:
@@ -398,7 +456,7 @@ class Controller:
         rate1, rate2 = float(self._measured_rate[0]), float(self._measured_rate[1])
         theta = self._filtered
         a, h = self._acceleration, self.period
-        q = self._unit[:12] + (self._unit[12] * (self._sum_wy / self._sum_ww),)
+        q = self._q
         for command in self._recent:
             moves = []
             for rate, target in ((rate1, float(command[0])), (rate2, float(command[1]))):
@@ -430,8 +488,7 @@ class Controller:
 
     def _correct(self, t: float) -> None:
         """One Gauss–Newton step on the corrections: the model's landing from the estimate."""
-        J, residual, first_segment, columns, spent = self._predict(t)
-        self._step(t, J, residual, first_segment, columns, spent)
+        self._step(t, *self._predict(t))
 
     def _predict(self, t: float):
         """The model's landing error from the estimate at ``t``, and its Jacobian."""
@@ -444,8 +501,7 @@ class Controller:
         travel = u * h[:, None]
         psi_start = self._psi + np.cumsum(travel, axis=0) - travel
         psi = psi_start[:, None, :] + travel[:, None, :] * _NODES[None, :, None]
-        momentum = self._sum_wy / self._sum_ww
-        q = self._unit[:12] + (self._unit[12] * momentum,)
+        q = self._q
         gamma, d1, d2 = gamma_gradients(q, psi[..., 0], psi[..., 1])
         gradients = (d1, d2)
         g1, g2, g3 = gamma
@@ -468,56 +524,62 @@ class Controller:
         return self._jacobian(h, segment, u, weights, gamma, gradients)
 
     def _jacobian(self, h, segment, u, weights, gamma, gradients):
-        """The landing's derivatives along the corrections of the segments left."""
-        g1, g2, g3 = gamma
-        d1, d2 = gradients
-        residual = self._residual
-        first_segment = segment[0]
+        """The landing's derivatives along the corrections of the segments left.
+
+        A correction of segment s, joint j moves ψj at every later node by the
+        time s has run by then: its whole remaining duration for nodes of later
+        segments, the time into s for its own. So ∂θ(T)/∂c_sj is the sum of
+        each node's ∂θ̇/∂ψj times that time, plus s's own reaction ∫ γ_{j+1}.
+        """
+        _, g2, g3 = gamma
+        first_segment = int(segment[0])
         columns = self.segments - first_segment
         local = segment - first_segment
-        spent = np.zeros((len(h), columns))
-        spent[np.arange(len(h)), local] = h
-        before = np.cumsum(spent, axis=0) - spent  # time each segment took before each piece
+        duration = np.bincount(local, weights=h, minlength=columns)  # what each segment has left
+        elapsed = np.cumsum(h) - h  # from now to each piece
+        into = elapsed - elapsed[np.searchsorted(local, local)]  # from its segment's start
         jacobian = np.zeros((3, 2 * columns))
-        for j, (gamma_j, gradient) in enumerate(((g2, d1), (g3, d2))):
-            d_rate = gradient[0] + gradient[1] * u[:, None, 0] + gradient[2] * u[:, None, 1]
-            p = np.sum(weights * d_rate, axis=1)
-            qr = np.sum(weights * (d_rate * (h[:, None] * _NODES[None, :]) + gamma_j), axis=1)
-            row = p @ before
-            np.add.at(row, local, qr)
-            jacobian[2, j::2] = row
-            jacobian[j, j::2] = spent.sum(axis=0)
-        return jacobian, residual, first_segment, columns, spent
+        jacobian[0, 0::2] = duration
+        jacobian[1, 1::2] = duration
+        along = h[:, None] * _NODES[None, :]
+        u1, u2 = u[:, 0:1], u[:, 1:2]
+        for j, (gamma_j, gradient) in enumerate(((g2, gradients[0]), (g3, gradients[1]))):
+            moved = weights * (gradient[0] + gradient[1] * u1 + gradient[2] * u2)
+            later = np.bincount(local, weights=moved.sum(axis=1), minlength=columns)
+            after = np.cumsum(later[::-1])[::-1] - later  # the segments after each one
+            own = (moved * along + weights * gamma_j).sum(axis=1) + moved.sum(axis=1) * into
+            jacobian[2, j::2] = duration * after + np.bincount(local, weights=own,
+                                                               minlength=columns)
+        return jacobian, self._residual, first_segment, columns, duration
 
-    def _step(self, t, jacobian, residual, first_segment, columns, spent) -> None:
-        rows = slice(0, 3) if columns >= 2 and self._end - t > self.final_hold else slice(0, 2)
-        J = jacobian[rows]
-        r = residual[rows]
+    def _step(self, t, jacobian, residual, first_segment, columns, duration) -> None:
+        rows = 3 if columns >= 2 and self._end - t > self.final_hold else 2
+        J = jacobian[:rows]
+        r = residual[:rows]
         # The least ∫|δc|² dt that cancels the residual (a column's weight is the
-        # time its segment has left), with the corrections at their bounds held
+        # time its segment has left), with the corrections that reach a bound held
         # there and the rest solved again.
-        duration = np.repeat(spent.sum(axis=0), 2)
+        weights = np.repeat(duration, 2)
         current = self._correction[first_segment:].ravel()
         lower = self._lower[first_segment:].ravel()
         upper = self._upper[first_segment:].ravel()
-        free = duration > 0.0
+        free = weights > 0.0
         updated = current
         for _ in range(3):
-            weights_free = np.where(free, duration, 0.0)
-            gram = (J * weights_free) @ J.T
-            gram[np.diag_indices_from(gram)] += 1e-12 * (np.trace(gram) + 1e-30)
-            held = ~free
-            fixed = J[:, held] @ (updated[held] - current[held]) if held.any() else 0.0
-            delta = -self.gain * weights_free * (J.T @ np.linalg.solve(gram, r + fixed))
-            largest = np.max(np.abs(delta))
+            free_weights = np.where(free, weights, 0.0)
+            gram = (J * free_weights) @ J.T
+            gram.flat[::rows + 1] += 1e-12 * (gram.trace() + 1e-30)
+            pushed = J @ (updated - current)  # by the corrections held at a bound
+            delta = -self.gain * free_weights * (J.T @ np.linalg.solve(gram, r + pushed))
+            largest = np.abs(delta).max()
             if largest > TRUST * self.u_max:  # a trust region: no rate jumps by more
                 delta *= TRUST * self.u_max / largest
             trial = np.where(free, current + delta, updated)
             outside = free & ((trial < lower) | (trial > upper))
-            updated = np.clip(trial, lower, upper)
+            updated = np.minimum(np.maximum(trial, lower), upper)
             if not outside.any():
                 break
-            free = free & ~outside
+            free &= ~outside
             if not free.any():
                 break
         self._correction[first_segment:] = updated.reshape(columns, 2)
