@@ -28,19 +28,30 @@ def _measurement(body, x, u, momentum):
             "psi": np.array(x[:2]), "psi_rate": np.array(u)}
 
 
-def _fly_the_model(body, controller, momentum, flight_time=FLIGHT_TIME):
-    """The plant is eq. (3) itself: each command held over its tick, integrated to 1e-12."""
+def _fly_the_model(body, controller, momentum, flight_time=FLIGHT_TIME, delay=0,
+                   dropped=(), until=None):
+    """The plant is eq. (3) itself: each command held over its tick, integrated to 1e-12.
+
+    Measurements arrive ``delay`` ticks late; those of the ticks in ``dropped`` are lost
+    (None). With ``until`` the flight stops there and returns (state, controller's
+    estimate).
+    """
     x, u, t = np.array(X0), np.zeros(2), 0.0
-    controller.reset(0.0, _measurement(body, x, u, momentum))
-    while t < flight_time - 1e-12:
-        u = np.asarray(controller.step(t, _measurement(body, x, u, momentum)))
+    readings = [_measurement(body, x, u, momentum)] * (delay + 1)
+    controller.reset(0.0, readings[-1])
+    tick = 0
+    while t < (flight_time if until is None else until) - 1e-12:
+        readings.append(_measurement(body, x, u, momentum))
+        reading = None if tick in dropped else readings[-1 - delay]
+        u = np.asarray(controller.step(t, reading))
         assert np.all(np.abs(u) <= U_MAX)
         h = min(PERIOD, flight_time - t)
         held = u.copy()
         x = simulate(body, x, lambda _t, _x: held, (t, t + h), momentum=momentum,
                      rtol=1e-12, atol=1e-12).x[-1]
         t += h
-    return x
+        tick += 1
+    return x if until is None else (x, controller)
 
 
 @pytest.fixture(scope="module")
@@ -224,3 +235,92 @@ def test_a_study_needs_a_study():
         study({"trials": 3})
     assert info.value.field == "config"
     assert dataclasses.replace(Study(), trials=3).trials == 3
+
+
+def test_on_the_model_late_measurements_are_carried_along_the_commands(nam2003):
+    """2 ms late: the estimate is moved on along the two commands sent since; it lands."""
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD, latency=2 * PERIOD, attitude_time=0.0)
+    end = _fly_the_model(nam2003, controller, P0, delay=2)
+    assert np.max(np.abs(end - TARGET)) <= 1e-5
+
+
+def test_a_gap_in_the_measurements_is_bridged_along_the_commands(nam2003):
+    """Ten lost readings across the first switch: the estimate follows the model still."""
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD, attitude_time=0.0)
+    lost = set(range(80, 100))
+    state, controller = _fly_the_model(nam2003, controller, P0, dropped=lost, until=0.1)
+    assert controller.skipped == len(lost)
+    # The estimate is of the state at the last step (t = 0.099 s): one tick before ``state``.
+    moved = state - controller.state_estimate
+    assert np.max(np.abs(moved[:2])) <= U_MAX * PERIOD * (1 + 1e-9)
+    assert abs(moved[2]) <= 15.0 * PERIOD
+
+
+def test_the_jacobian_is_the_derivative_of_the_predicted_landing(nam2003):
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
+                            period=PERIOD)
+    controller.reset(0.0, _measurement(nam2003, np.array(X0), np.zeros(2), P0))
+    controller._correction[:] = 0.1 * np.random.default_rng(0).standard_normal(
+        controller._correction.shape)
+    for t in (0.3, 1.96):
+        jacobian, _, first, _, _ = controller._predict(t)
+        differences = np.zeros_like(jacobian)
+        for column in range(jacobian.shape[1]):
+            segment, joint = divmod(column, 2)
+            kept = controller._correction[first + segment, joint]
+            ends = []
+            for step in (1e-6, -1e-6):
+                controller._correction[first + segment, joint] = kept + step
+                controller._predict(t)
+                ends.append(controller.predicted_error)
+            controller._correction[first + segment, joint] = kept
+            differences[:, column] = (ends[0] - ends[1]) / 2e-6
+        np.testing.assert_allclose(jacobian, differences, atol=1e-7)
+
+
+def test_a_tick_commands_the_mean_of_the_plan_over_it(nam2003):
+    from somersault.control import _Schedule
+
+    speed = speed_for_final_time(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
+                                 final_time=FLIGHT_TIME)
+    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=speed, momentum=P0)
+    schedule = _Schedule(0.0, nominal.x0, nominal.arcs, 200.0)
+    for t in (0.0, 0.05, nominal.t1 - 0.004, nominal.t2 - 0.0101, nominal.T - 0.0004):
+        samples = np.linspace(t, min(t + 0.01, nominal.T), 20001)[:-1]
+        dense = np.mean([schedule.rates_at(s) for s in samples], axis=0)
+        np.testing.assert_allclose(schedule.mean_rates(t, 0.01), dense, atol=2e-3)
+
+
+@pytest.mark.parametrize("options, field", [
+    ({"latency": 0.0015}, "latency"), ({"latency": 0.002, "period": 0.0}, "period")])
+def test_a_latency_must_be_whole_periods(nam2003, options, field):
+    with pytest.raises(InvalidInputError) as info:
+        Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME, **options)
+    assert info.value.field == field
+
+
+def test_a_flight_cannot_start_after_its_end(nam2003):
+    controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=1.0)
+    with pytest.raises(InvalidInputError) as info:
+        controller.reset(3.0, _measurement(nam2003, np.array(X0), np.zeros(2), P0))
+    assert info.value.field == "t0"
+    with pytest.raises(InvalidInputError) as info:
+        controller.step(math.inf, None)
+    assert info.value.field == "controller"  # not started: nothing else is read
+
+
+def test_errors_cross_a_process_pool_whole():
+    """A worker's error reaches the caller as the same SomersaultError, field and all."""
+    import pickle
+
+    from somersault.errors import BodyFileError, MissingDependencyError
+
+    for error in (InvalidInputError("trials", 0, "must be >= 1"),
+                  BodyFileError("b.toml", "no such file"),
+                  MissingDependencyError("mujoco", "mujoco", "the robot")):
+        copy = pickle.loads(pickle.dumps(error))
+        assert type(copy) is type(error) and str(copy) == str(error)
+    assert pickle.loads(pickle.dumps(InvalidInputError("trials", 0, "must be >= 1"))).field \
+        == "trials"

@@ -80,6 +80,9 @@ class InvalidInputError(SomersaultError, ValueError):
         given = "" if value is MISSING else f", got {quoted(value)}"
         super().__init__(f"{field} {requirement}{given}")
 
+    def __reduce__(self):  # picklable, so that it crosses a process pool whole
+        return type(self), (self.field, self.value, self.requirement)
+
 
 class BodyFileError(SomersaultError, ValueError):
     """A body description file is missing, malformed or has the wrong keys."""
@@ -88,6 +91,9 @@ class BodyFileError(SomersaultError, ValueError):
         self.path = path
         self.problem = problem
         super().__init__(f"body file {quoted(str(path))}: {problem}")
+
+    def __reduce__(self):
+        return type(self), (self.path, self.problem)
 
 
 class UnreachableTargetError(SomersaultError, ValueError):
@@ -108,11 +114,15 @@ class MissingDependencyError(SomersaultError, ImportError):
     def __init__(self, module: str, extra: str, purpose: str):
         self.module = module
         self.extra = extra
+        self.purpose = purpose
         super().__init__(
             f"{purpose} needs the Python package {module!r}, which is not installed: "
             f"install the {extra!r} extra, e.g. pip install 'somersault[{extra}]' "
             f"(make venv installs every extra)"
         )
+
+    def __reduce__(self):
+        return type(self), (self.module, self.extra, self.purpose)
 
 
 def require(module: str, extra: str, purpose: str):

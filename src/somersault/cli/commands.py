@@ -234,23 +234,28 @@ def _cmd_dive(args: argparse.Namespace) -> int:
     return 0
 
 
-#: The function that runs each command, by name.
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from .. import robustness  # noqa: PLC0415  (imported when used)
+    from .._validation import integer_option, output_folder  # noqa: PLC0415
 
-    require("mujoco", "mujoco", "somersault robustness")
     config = robustness.Study(
         body=Body.from_spec(args.body), momentum=args.momentum, u_max=args.u_max,
         drop=args.drop, takeoff_velocity=args.takeoff_velocity, somersaults=args.somersaults,
         takeoff_posture=tuple(args.takeoff_posture), entry_joints=tuple(args.entry_joints),
         trials=args.trials, seed=args.seed, perturbation=args.perturbation,
         reversal_time=args.reversal_time, latency=args.latency)
+    if args.out is not None:  # checked before the studies, which take minutes
+        report = _presentation("somersault robustness --out")
+        integer_option("dpi", args.dpi, *report.DPI_RANGE)
+        output_folder("out", args.out)
+    require("mujoco", "mujoco", "somersault robustness")
     result = robustness.study(config, jobs=args.jobs)
     files = []
     if args.out is not None:
         files = _robustness_figures(robustness, config, result, args)
     if args.json:
-        print(json.dumps(result.summary()))
+        print(json.dumps({**result.summary(), **({"files": [str(f) for f in files]}
+                                                 if files else {})}))
         return 0
     rows = [("flight time [s]", f"{result.flight_time:.6f}"),
             ("trials, seed", f"{config.trials}, {config.seed}"),
@@ -295,6 +300,7 @@ def _robustness_figures(robustness, config, result, args) -> list:
     return report.save_figures(figures, args.out, dpi=args.dpi)
 
 
+#: The function that runs each command, by name.
 COMMANDS = {"plan": _cmd_plan, "verify": _cmd_verify, "dive": _cmd_dive,
             "robustness": _cmd_robustness,
             "reproduce": _cmd_reproduce, "plot": _cmd_plot, "animate": _cmd_animate}

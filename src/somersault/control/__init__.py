@@ -24,13 +24,15 @@ At every tick it reads the robot's sensors (a mapping with ``theta``,
    sent since (each joint's rate moving towards each command at the motors'
    acceleration 2 u_max / ``reversal_time``, θ along eq. 2);
 3. every ``correction_period`` takes one damped Gauss–Newton step (a
-   real-time iteration, its prediction at one tick and its step at the next) on corrections to the nominal joint rates, constant
-   on each of ``segments`` pieces of the flight: the least ∫|δu|² dt that
-   cancels the model's landing error (ψ1, ψ2, θ at the flight time,
-   predicted from the estimate with the estimated P0 by Gauss–Legendre
-   quadrature of eq. 2, the motors' lag included), with the corrections
-   kept within ±u_max, a trust region on each step and, in the last
-   ``final_hold`` seconds, the joints alone;
+   real-time iteration: its prediction at one tick, its step at the next)
+   on corrections to the nominal joint rates, constant on each of
+   ``segments`` pieces of the flight: the least Σ δc²/d (d the time each
+   piece has left) that removes ``gain`` of the model's landing error (ψ1,
+   ψ2, θ at the flight time, predicted from the estimate with the fitted
+   P0 and ΔI by Gauss–Legendre quadrature of eq. 2, the motors' ramp to
+   the present command included), with the corrections kept within
+   ±u_max, a trust region on each step and, in the last ``final_hold``
+   seconds, the joints alone;
 4. commands the nominal rates plus the corrections, averaged over the tick
    (``period``, a zero-order hold), each switch of the nominal issued early
    by half the time the motors need for it, so that a torque-limited servo
@@ -42,8 +44,9 @@ before takeoff (:data:`RESET_STEPS` steps); :attr:`Controller.reachable`
 says whether the model then lands within :data:`REACH_TOLERANCE` (if not,
 the controller flies the least landing error it found, best effort). A
 measurement with a missing key or a value that is not finite is skipped: the
-estimate is carried forward along the commands (:attr:`Controller.skipped` counts them). The controller needs
-NumPy and SciPy only, so it can run on a robot's own computer::
+estimate is carried from the last measurement along every command sent since
+(:attr:`Controller.skipped` counts them). The controller needs NumPy and
+SciPy only, so it can run on a robot's own computer::
 
     controller = Controller(body, target, u_max=5.0, flight_time=2.0258,
                             period=1e-3, latency=2e-3, reversal_time=0.05)
@@ -77,6 +80,9 @@ __all__ = ["Controller", "OpenLoop", "MEASUREMENT_KEYS"]
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(4)
 _NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS  # Gauss–Legendre on [0, 1]
+
+STALE_TICKS = 1000
+"""The most ticks without a measurement over which the estimate is carried along the commands."""
 
 RESET_STEPS = 300
 """Gauss–Newton steps at reset where the nominal two-switch plan cannot land."""
@@ -127,9 +133,13 @@ class _Schedule:
         return np.array([values[bisect.bisect_right(times, t)]
                          for times, values in self.switches])
 
-    def mean_rates(self, t: float, period: float) -> NDArray:
-        """The rates' mean over [t, t + period] (their value at t where period is 0)."""
-        end = min(t + period, self.end)  # the last tick is cut at the plan's end
+    def mean_rates(self, t: float, period: float, horizon: float | None = None) -> NDArray:
+        """The rates' mean over [t, t + period] (their value at t where period is 0).
+
+        The window is cut at ``horizon`` (s; the plan's end by default): the
+        last tick of a flight is shorter than the others.
+        """
+        end = min(t + period, self.end if horizon is None else horizon)
         if end <= t:
             return self.rates_at(t)
         period = end - t
@@ -234,6 +244,16 @@ class Controller:
             setattr(self, name, number)
         if self.momentum_time == 0.0:
             raise InvalidInputError("momentum_time", momentum_time, "must be > 0")
+        self._delay = 0
+        if self.latency > 0.0:
+            if self.period == 0.0:
+                raise InvalidInputError("period", period, "must be > 0 with a latency (the "
+                                        "commands sent over it are counted in periods)")
+            ratio = self.latency / self.period
+            if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0) or round(ratio) < 1:
+                raise InvalidInputError("latency", latency, f"must be a whole number of periods "
+                                        f"({self.period!r} s)")
+            self._delay = round(ratio)
         self._acceleration = (math.inf if self.reversal_time == 0.0
                               else 2.0 * self.u_max / self.reversal_time)
         self._unit = momentum_map_coefficients(body, 1.0)  # γ per unit of P0 in its q[12]
@@ -326,6 +346,9 @@ class Controller:
             No two-switch plan reaches the target from the measured state.
         """
         t0 = finite_scalar("t0", t0)
+        if self.flight_time is not None and not t0 < self.flight_time:
+            raise InvalidInputError("t0", t0, f"must be before the flight time "
+                                    f"{self.flight_time!r} s")
         read = _measured(measurement)
         if read is None:
             raise InvalidInputError("measurement", measurement,
@@ -339,8 +362,8 @@ class Controller:
         self._filtered = theta
         self._theta_rate = theta_rate
         self._measured_psi, self._measured_rate = psi, psi_rate
-        delay = round(self.latency / self.period) if self.period > 0.0 else 0
-        self._recent = deque([np.zeros(2)] * delay, maxlen=delay)
+        self._recent = deque([np.zeros(2)] * self._delay, maxlen=self._delay + STALE_TICKS)
+        self._measured_at, self._stale = t0, 0
         self._predict_now()
         x = (float(self._psi[0]), float(self._psi[1]), self._theta)
         self.reachable = True
@@ -405,18 +428,20 @@ class Controller:
         value that is not finite is skipped (the estimate is carried forward).
         """
         self._check_started()
-        t = float(t)
-        dt = t - self._t
-        if not dt >= 0.0:
+        t = finite_scalar("t", t)
+        if not t >= self._t:
             raise InvalidInputError("t", t, f"must not go back in time (the last step was at "
                                     f"{self._t!r} s)")
         read = _measured(measurement)
         if read is None:
+            # The last measurement stays the latest: the estimate now is carried from it
+            # along every command sent since.
             self.skipped += 1
-            self._filtered += self._theta_rate * dt
-            self._measured_psi = self._measured_psi + self._measured_rate * dt
+            self._stale = min(self._stale + 1, STALE_TICKS)
         else:
             theta, theta_rate, psi, psi_rate = read
+            dt = t - self._measured_at
+            self._measured_at, self._stale = t, 0
             self._update_momentum(psi, theta_rate, psi_rate, dt)
             # The filter follows θ at the measurements' time: the gyro's newest rate
             # over the tick (the rate the last command gave), pulled towards the
@@ -437,7 +462,8 @@ class Controller:
                 # next tick (a correction in one tick would take the time of ten).
                 self._pending = (t, *self._predict(t))
                 self._last_correction = t
-            command = self._schedule.mean_rates(t, self.period) + self._mean_correction(t)
+            command = (self._schedule.mean_rates(t, self.period, self._end)
+                       + self._mean_correction(t))
         else:
             command = np.zeros(2)
         self._command = np.clip(command, -self.u_max, self.u_max)
@@ -457,7 +483,9 @@ class Controller:
         theta = self._filtered
         a, h = self._acceleration, self.period
         q = self._q
-        for command in self._recent:
+        count = self._delay + self._stale
+        since = [command for _, command in zip(range(count), reversed(self._recent))]
+        for command in reversed(since):
             moves = []
             for rate, target in ((rate1, float(command[0])), (rate2, float(command[1]))):
                 gap = target - rate
@@ -510,11 +538,16 @@ class Controller:
         theta_end = self._theta + np.sum(weights * rate)
         psi_end = self._psi + travel.sum(axis=0)
         if not math.isinf(self._acceleration):
-            # The motors reach the first piece's rates from the present ones at their
-            # acceleration: the joints fall behind by the ramp's triangle, and the
-            # body's reaction with them.
-            gap = u[0] - self._rate
-            lag = -gap * np.abs(gap) / (2.0 * self._acceleration)
+            # The motors reach the rates commanded now (a switch issued early among
+            # them) from the present ones at their acceleration: over that ramp the
+            # joints travel (r + c)/2 per second where the pieces say otherwise, and
+            # the body's reaction moves with them. (Each later switch is issued
+            # early by half its ramp: its corner is cut evenly, no net travel.)
+            commanded = self._schedule.rates_at(t) + self._correction[segment[0]]
+            ramp = np.abs(commanded - self._rate) / self._acceleration
+            reached = np.minimum(np.cumsum(h)[:, None], ramp[None, :])
+            planned = np.sum(np.diff(reached, axis=0, prepend=0.0) * u, axis=0)
+            lag = 0.5 * (self._rate + commanded) * ramp - planned
             psi_end = psi_end + lag
             theta_end += g2[0, 0] * lag[0] + g3[0, 0] * lag[1]
         target = self.target
@@ -556,21 +589,23 @@ class Controller:
         rows = 3 if columns >= 2 and self._end - t > self.final_hold else 2
         J = jacobian[:rows]
         r = residual[:rows]
-        # The least ∫|δc|² dt that cancels the residual (a column's weight is the
-        # time its segment has left), with the corrections that reach a bound held
-        # there and the rest solved again.
+        # The least Σ δc² / d that cancels the residual, d the time each segment has
+        # left (the corrections spread in proportion to it, the segment ending now
+        # least), with the corrections that reach a bound held there and the rest
+        # solved again.
         weights = np.repeat(duration, 2)
         current = self._correction[first_segment:].ravel()
         lower = self._lower[first_segment:].ravel()
         upper = self._upper[first_segment:].ravel()
         free = weights > 0.0
         updated = current
+        wanted = self.gain * r  # the share of the residual this step removes
         for _ in range(3):
             free_weights = np.where(free, weights, 0.0)
             gram = (J * free_weights) @ J.T
             gram.flat[::rows + 1] += 1e-12 * (gram.trace() + 1e-30)
-            pushed = J @ (updated - current)  # by the corrections held at a bound
-            delta = -self.gain * free_weights * (J.T @ np.linalg.solve(gram, r + pushed))
+            held = J @ np.where(free, 0.0, updated - current)  # what the held ones do
+            delta = -free_weights * (J.T @ np.linalg.solve(gram, wanted + held))
             largest = np.abs(delta).max()
             if largest > TRUST * self.u_max:  # a trust region: no rate jumps by more
                 delta *= TRUST * self.u_max / largest
@@ -622,7 +657,7 @@ class OpenLoop:
     def step(self, t: float, measurement=MISSING) -> NDArray:
         if self._schedule is None:
             raise InvalidInputError("controller", self, "must be reset(t0) first")
-        return self._schedule.mean_rates(float(t), self.period)
+        return self._schedule.mean_rates(finite_scalar("t", t), self.period)
 
 
 __dir__ = public_dir(__all__)
