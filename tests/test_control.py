@@ -324,3 +324,25 @@ def test_errors_cross_a_process_pool_whole():
         assert type(copy) is type(error) and str(copy) == str(error)
     assert pickle.loads(pickle.dumps(InvalidInputError("trials", 0, "must be >= 1"))).field \
         == "trials"
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_the_study_figures_draw_what_the_study_flew(headline_trial, tmp_path):
+    pytest.importorskip("matplotlib")
+    from somersault.figures.robustness import (plot_closed_loop_dive, plot_error_cdf,
+                                               plot_success_rate)
+    from somersault.report import save_figures
+    from somersault.robustness import Study, study
+
+    result = study(Study(trials=2), jobs=1)
+    cdf = plot_error_cdf(result)
+    steps = cdf.artists["closed_loop_theta"]
+    np.testing.assert_allclose(np.sort(steps.get_xdata()),
+                               np.sort(np.abs(result.errors["closed_loop"][:, 0])))
+    rates = plot_success_rate({0.1: result})
+    assert rates.artists["open_loop"].get_ydata()[0] == 100 * result.open_loop["success_rate"]
+    open_loop, closed_loop, controller = headline_trial
+    dive = plot_closed_loop_dive(controller.plan, closed_loop, open_loop)
+    np.testing.assert_allclose(dive.artists["robot_2"].get_ydata(), closed_loop.states[:, 2])
+    files = save_figures({"cdf": cdf, "rates": rates, "dive": dive}, tmp_path, dpi=50)
+    assert all(path.stat().st_size > 0 for path in files)

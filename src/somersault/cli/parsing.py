@@ -178,6 +178,16 @@ def _add_flight(parser: argparse.ArgumentParser, *, gravity: float, required: st
                                 if gravity == 0.0 else ")"))
 
 
+def _add_dive_postures(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--somersaults", type=parse_number, default=1.5, metavar="N",
+                        help="turns along the momentum (default 1.5)")
+    parser.add_argument("--takeoff-posture", type=_vector(parse_angle, ("PSI1", "PSI2", "THETA")),
+                        default=(-0.5, 0.0, -0.5 * math.pi), metavar="PSI1 PSI2 THETA",
+                        help="rad (default: the paper's, -0.5 0 -pi/2)")
+    parser.add_argument("--entry-joints", type=_vector(parse_angle, ("PSI1", "PSI2")),
+                        default=(0.0, 0.0), metavar="PSI1 PSI2", help="rad (default 0 0)")
+
+
 #: Options each command needs, by command (checked after parsing, so that a
 #: mistyped option is reported as unknown, not as a missing one).
 REQUIRED = {
@@ -238,13 +248,7 @@ def build_parser(commands_run: dict[str, Callable] | None = None) -> argparse.Ar
                       help="CG height at takeoff above the CG at entry, m (10 for a 10 m "
                            "platform) (required)")
     _add_flight(dive, gravity=9.81, required=" (required)")
-    dive.add_argument("--somersaults", type=parse_number, default=1.5, metavar="N",
-                      help="turns along the momentum (default 1.5)")
-    dive.add_argument("--takeoff-posture", type=_vector(parse_angle, ("PSI1", "PSI2", "THETA")),
-                      default=(-0.5, 0.0, -0.5 * math.pi), metavar="PSI1 PSI2 THETA",
-                      help="rad (default: the paper's, -0.5 0 -pi/2)")
-    dive.add_argument("--entry-joints", type=_vector(parse_angle, ("PSI1", "PSI2")),
-                      default=(0.0, 0.0), metavar="PSI1 PSI2", help="rad (default 0 0)")
+    _add_dive_postures(dive)
     from ..dive import DIVE_METHODS  # noqa: PLC0415  (light)
 
     dive.add_argument("--method", choices=DIVE_METHODS,
@@ -269,13 +273,7 @@ def build_parser(commands_run: dict[str, Callable] | None = None) -> argparse.Ar
                         help="CG height at takeoff above the CG at entry, m (default 10)")
     robust.add_argument("--takeoff-velocity", type=parse_number, default=5.0, metavar="VZ",
                         help="vertical velocity of the CG at takeoff, m/s (default 5)")
-    robust.add_argument("--somersaults", type=parse_number, default=1.5, metavar="N",
-                        help="turns along the momentum (default 1.5)")
-    robust.add_argument("--takeoff-posture", type=_vector(parse_angle, ("PSI1", "PSI2", "THETA")),
-                        default=(-0.5, 0.0, -0.5 * math.pi), metavar="PSI1 PSI2 THETA",
-                        help="rad (default -0.5 0 -pi/2)")
-    robust.add_argument("--entry-joints", type=_vector(parse_angle, ("PSI1", "PSI2")),
-                        default=(0.0, 0.0), metavar="PSI1 PSI2", help="rad (default 0 0)")
+    _add_dive_postures(robust)
     robust.add_argument("--trials", type=_integer, default=100, metavar="N",
                         help="perturbed dives (default 100)")
     robust.add_argument("--seed", type=_integer, default=0, metavar="S", help="default 0")
