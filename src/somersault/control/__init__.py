@@ -224,7 +224,7 @@ class Controller:
                  reversal_time: float = 0.0,
                  momentum_time: float = 0.3, attitude_time: float = 0.02,
                  final_hold: float = 0.05, gain: float = 0.5,
-                 correction_period: float = 0.005):
+                 correction_period: float = 0.01):
         if not isinstance(body, Body):
             raise InvalidInputError("body", body, "must be a somersault.Body")
         self.body = body
