@@ -286,7 +286,7 @@ def test_a_tick_commands_the_mean_of_the_plan_over_it(nam2003):
     speed = speed_for_final_time(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
                                  final_time=FLIGHT_TIME)
     nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=speed, momentum=P0)
-    schedule = _Schedule(0.0, nominal.x0, nominal.arcs, 200.0)
+    schedule = _Schedule(0.0, nominal.arcs, 200.0)
     for t in (0.0, 0.05, nominal.t1 - 0.004, nominal.t2 - 0.0101, nominal.T - 0.0004):
         samples = np.linspace(t, min(t + 0.01, nominal.T), 20001)[:-1]
         dense = np.mean([schedule.rates_at(s) for s in samples], axis=0)

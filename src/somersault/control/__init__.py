@@ -103,19 +103,14 @@ MEASUREMENT_KEYS = ("theta", "theta_rate", "psi", "psi_rate")
 class _Schedule:
     """A plan's joint rates as two step functions, each switch moved earlier by its lead.
 
-    ``starts`` are the plan's arc starts (s, absolute), ``rates`` the arcs'
-    (ψ̇1, ψ̇2); joint j's switch k is moved earlier by |Δu_kj| / (2 a), a the
-    motors' joint acceleration (``inf``: no lead). ``psi_at`` gives the
-    plan's own (unmoved) joint path, piecewise linear.
+    The plan's arcs start at ``start`` (s, absolute); joint j's switch at arc
+    k is moved earlier by |Δu_kj| / (2 a), a the motors' joint acceleration
+    (``inf``: no lead), and both joints rest once the plan ends.
     """
 
-    def __init__(self, start: float, x0, arcs, acceleration: float):
+    def __init__(self, start: float, arcs, acceleration: float):
         self.end = start + arcs[-1].t_end
         self.times = [start + arc.t_start for arc in arcs]
-        self.rates = [arc.u for arc in arcs]
-        self.psi = [np.array(x0[:2], dtype=float)]
-        for arc in arcs[:-1]:
-            self.psi.append(self.psi[-1] + (arc.t_end - arc.t_start) * np.asarray(arc.u))
         self.switches = []
         for j in range(2):
             times, values = [], [arcs[0].u[j]]
@@ -154,9 +149,6 @@ class _Schedule:
             means.append((total + values[k] * (end - start)) / period)
         return np.array(means)
 
-    def psi_at(self, t: float) -> NDArray:
-        k = max(bisect.bisect_right(self.times, t) - 1, 0)
-        return self.psi[k] + (min(t, self.end) - self.times[k]) * np.asarray(self.rates[k])
 
 
 def _measured(measurement) -> tuple[float, float, NDArray, NDArray] | None:
@@ -398,7 +390,7 @@ class Controller:
     def _build(self, t0: float, end: float) -> None:
         """The flight's pieces: the nominal's arcs cut at the segments' bounds."""
         self._end = end
-        self._schedule = _Schedule(t0, self._plan.x0, self._plan.arcs, self._acceleration)
+        self._schedule = _Schedule(t0, self._plan.arcs, self._acceleration)
         bounds = np.linspace(t0, end, self.segments + 1)
         arc_starts = [t0 + arc.t_start for arc in self._plan.arcs]
         plan_end = t0 + self._plan.T  # a best-effort nominal may end before the flight
@@ -651,8 +643,7 @@ class OpenLoop:
         self._schedule = None
 
     def reset(self, t0: float, measurement=MISSING) -> None:
-        self._schedule = _Schedule(finite_scalar("t0", t0), self.plan.x0, self.plan.arcs,
-                                   math.inf)
+        self._schedule = _Schedule(finite_scalar("t0", t0), self.plan.arcs, math.inf)
 
     def step(self, t: float, measurement=MISSING) -> NDArray:
         if self._schedule is None:
