@@ -47,6 +47,16 @@ def test_the_package_reaches_its_submodules_without_importing_them_up_front():
         somersault.nothing  # noqa: B018
 
 
+def test_every_top_level_module_is_reached_as_an_attribute_of_the_package():
+    """A new module or package (``control``, say) is found by ``somersault.<name>``."""
+    import somersault
+
+    top_level = {name.split(".")[1] for name in PUBLIC_MODULES}
+    assert top_level - {"__main__"} <= set(somersault.SUBMODULES)
+    for name in top_level:
+        assert getattr(somersault, name).__name__ == f"somersault.{name}"
+
+
 def test_the_methods_are_listed_without_loading_them():
     code = ("import sys, somersault; names = sorted(somersault.METHODS); "
             "loaded = 'somersault.planners.time_optimal' in sys.modules; "
