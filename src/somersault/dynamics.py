@@ -124,11 +124,19 @@ def gammas(q, psi1, psi2, xp: ModuleType = np):
         Of the backend's type: the drift rate (rad/s) and the reactions to
         ψ̇1 and ψ̇2 (dimensionless).
     """
-    cos1, cos2, cos12 = xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2)
-    denominator = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
-    return (q[12] / denominator,
-            (q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12) / denominator,
-            (q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12) / denominator)
+    d, n2, n3 = momentum_map_terms(q, xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2))
+    return q[12] / d, n2 / d, n3 / d
+
+
+def momentum_map_terms(q, cos1, cos2, cos12):
+    """D = m0 Ja + a, N2 = m0 J1 + b, N3 = m0 J2 + c of eq. (2) (kg²·m²).
+
+    ``cos1, cos2, cos12`` are cos ψ1, cos ψ2 and cos(ψ1 − ψ2) (numbers,
+    arrays or symbols); ``q`` as from :func:`momentum_map_coefficients`.
+    """
+    return (q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12,
+            q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12,
+            q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12)
 
 
 def gamma_gradients(q, psi1, psi2, xp: ModuleType = np):
@@ -148,9 +156,7 @@ def gamma_gradients(q, psi1, psi2, xp: ModuleType = np):
     """
     cos1, cos2, cos12 = xp.cos(psi1), xp.cos(psi2), xp.cos(psi1 - psi2)
     sin1, sin2, sin12 = xp.sin(psi1), xp.sin(psi2), xp.sin(psi1 - psi2)
-    d = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
-    n2 = q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12
-    n3 = q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12
+    d, n2, n3 = momentum_map_terms(q, cos1, cos2, cos12)
     gamma = (q[12] / d, n2 / d, n3 / d)
     # ∂/∂ψ1 of (1, cos ψ1, cos ψ2, cos(ψ1 − ψ2)) is (0, −sin ψ1, 0, −sin(ψ1 − ψ2)); along ψ2
     # it is (0, 0, −sin ψ2, +sin(ψ1 − ψ2)).

@@ -71,10 +71,10 @@ from .._namespace import public_dir
 from .._validation import (angle_vector, check_plan, finite_scalar, integer_option,
                            momentum_value, positive_scalar, rate_bound)
 from ..body import Body
-from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients
+from ..dynamics import (gamma_gradients, gammas, momentum_map_coefficients,
+                        momentum_map_terms)
 from ..errors import InvalidInputError, MISSING, UnreachableTargetError
-from ..planners.bang_bang import (SPEED_GRID, plan_bang_bang, speed_for_final_time,
-                                  two_switch_time)
+from ..planners.bang_bang import SPEED_GRID, plan_bang_bang, two_switch_time
 
 __all__ = ["Controller", "OpenLoop", "MEASUREMENT_KEYS"]
 
@@ -299,10 +299,8 @@ class Controller:
         measured to. A weak prior holds ΔI at 0 while θ̇ has not varied.
         """
         q = self._unit
-        cos1, cos2, cos12 = math.cos(psi[0]), math.cos(psi[1]), math.cos(psi[0] - psi[1])
-        d = q[0] + q[1] * cos1 + q[2] * cos2 + q[3] * cos12
-        n2 = q[4] + q[5] * cos1 + q[6] * cos2 + q[7] * cos12
-        n3 = q[8] + q[9] * cos1 + q[10] * cos2 + q[11] * cos12
+        psi1, psi2 = float(psi[0]), float(psi[1])
+        d, n2, n3 = momentum_map_terms(q, math.cos(psi1), math.cos(psi2), math.cos(psi1 - psi2))
         m0 = q[12]  # m0 · P0 with P0 = 1
         y = (d * theta_rate - n2 * psi_rate[0] - n3 * psi_rate[1]) / m0
         forget = math.exp(-dt / self.momentum_time)
@@ -359,19 +357,17 @@ class Controller:
         self._predict_now()
         x = (float(self._psi[0]), float(self._psi[1]), self._theta)
         self.reachable = True
-        if self.flight_time is None:
-            speed = self.u_max
-        else:
-            remaining = self.flight_time - t0
-            try:
-                speed = speed_for_final_time(self.body, x, self.target, u_max=self.u_max,
-                                             momentum=momentum, final_time=remaining)
-            except UnreachableTargetError:
-                speed = self._nearest_speed(x, momentum, remaining)
-                if speed is None:
-                    raise
-                self.reachable = False
-        self._plan = plan_bang_bang(self.body, x, self.target, u_max=speed, momentum=momentum)
+        remaining = None if self.flight_time is None else self.flight_time - t0
+        try:
+            self._plan = plan_bang_bang(self.body, x, self.target, u_max=self.u_max,
+                                        momentum=momentum, final_time=remaining)
+        except UnreachableTargetError:
+            speed = None if remaining is None else self._nearest_speed(x, momentum, remaining)
+            if speed is None:
+                raise
+            self.reachable = False
+            self._plan = plan_bang_bang(self.body, x, self.target, u_max=speed,
+                                        momentum=momentum)
         end = t0 + (self._plan.T if self.flight_time is None else self.flight_time - t0)
         self._build(t0, end)
         self.skipped = 0
