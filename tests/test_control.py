@@ -15,7 +15,7 @@ from somersault.control import Controller, OpenLoop
 from somersault.dynamics import body_rate
 from somersault.dive import Flight
 from somersault.errors import InvalidInputError
-from somersault.planners.bang_bang import plan_bang_bang, speed_for_final_time
+from somersault.planners.bang_bang import plan_bang_bang
 
 FLIGHT_TIME = Flight(takeoff_velocity=5.0, drop=10.0).flight_time
 X0 = (-0.5, 0.0, -0.5 * math.pi)
@@ -60,9 +60,8 @@ def nam2003():
 
 
 def test_on_the_model_itself_the_closed_loop_lands_to_1e_6_like_the_open_loop(nam2003):
-    speed = speed_for_final_time(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
-                                 final_time=FLIGHT_TIME)
-    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=speed, momentum=P0)
+    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
+                             final_time=FLIGHT_TIME)
     open_end = _fly_the_model(nam2003, OpenLoop(nominal, period=PERIOD), P0)
     controller = Controller(nam2003, TARGET, u_max=U_MAX, flight_time=FLIGHT_TIME,
                             period=PERIOD, attitude_time=0.0)
@@ -283,9 +282,8 @@ def test_the_jacobian_is_the_derivative_of_the_predicted_landing(nam2003):
 def test_a_tick_commands_the_mean_of_the_plan_over_it(nam2003):
     from somersault.control import _Schedule
 
-    speed = speed_for_final_time(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
-                                 final_time=FLIGHT_TIME)
-    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=speed, momentum=P0)
+    nominal = plan_bang_bang(nam2003, X0, TARGET, u_max=U_MAX, momentum=P0,
+                             final_time=FLIGHT_TIME)
     schedule = _Schedule(0.0, nominal.arcs, 200.0)
     for t in (0.0, 0.05, nominal.t1 - 0.004, nominal.t2 - 0.0101, nominal.T - 0.0004):
         samples = np.linspace(t, min(t + 0.01, nominal.T), 20001)[:-1]

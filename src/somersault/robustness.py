@@ -19,6 +19,7 @@ motors that reverse a joint in 50 ms.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import os
@@ -33,7 +34,7 @@ from .body import Body
 from .control import Controller, OpenLoop
 from .dive import Dive, Flight
 from .errors import InvalidInputError
-from .planners.bang_bang import plan_bang_bang, speed_for_final_time
+from .planners.bang_bang import plan_bang_bang
 
 __all__ = ["Study", "StudyResult", "study", "SUCCESS_THETA", "SUCCESS_JOINTS", "trial"]
 
@@ -145,12 +146,14 @@ def _statistics(values: np.ndarray) -> dict:
             "p99": float(np.percentile(values, 99)), "max": float(np.max(values))}
 
 
+@functools.lru_cache(maxsize=8)
 def _nominal_plan(dive: Dive):
-    """The two-switch plan of the nominal dive, at the speed that lands at its flight time."""
-    speed = speed_for_final_time(dive.body, dive.takeoff_posture, dive.target, u_max=dive.u_max,
-                                 momentum=dive.momentum, final_time=dive.flight_time)
-    return plan_bang_bang(dive.body, dive.takeoff_posture, dive.target, u_max=speed,
-                          momentum=dive.momentum)
+    """The two-switch plan of the nominal dive, at the speed that lands at its flight time.
+
+    The same for every trial of a study: computed once per process.
+    """
+    return plan_bang_bang(dive.body, dive.takeoff_posture, dive.target, u_max=dive.u_max,
+                          momentum=dive.momentum, final_time=dive.flight_time)
 
 
 def trial(config: Study, index: int, *, record: bool = False):
@@ -167,7 +170,7 @@ def trial(config: Study, index: int, *, record: bool = False):
     settings = config.settings
     body, momentum = perturbed(config.body, config.momentum,
                                np.random.default_rng([config.seed, index]), config.perturbation)
-    noise_seed = [config.seed, index, 1]
+    noise_seed = int(np.random.SeedSequence([config.seed, index, 1]).generate_state(1)[0])
     # The motors are sized on the nominal body: a true body that is heavier reverses slower.
     torques = torque_limits(config.body, config.u_max, settings.reversal_time)
     common = dict(u_max=config.u_max, settings=settings, takeoff_velocity=config.takeoff_velocity,
@@ -176,13 +179,12 @@ def trial(config: Study, index: int, *, record: bool = False):
     nominal = _nominal_plan(dive)
     open_loop = fly(body, momentum, dive.takeoff_posture, dive.target, dive.flight_time,
                     OpenLoop(nominal, period=settings.control_period),
-                    seed=int(np.random.SeedSequence(noise_seed).generate_state(1)[0]), **common)
+                    seed=noise_seed, **common)
     controller = Controller(config.body, dive.target, u_max=config.u_max,
                             flight_time=dive.flight_time, period=settings.control_period,
                             latency=settings.latency, reversal_time=settings.reversal_time)
     closed_loop = fly(body, momentum, dive.takeoff_posture, dive.target, dive.flight_time,
-                      controller, seed=int(np.random.SeedSequence(noise_seed).generate_state(1)[0]),
-                      **common)
+                      controller, seed=noise_seed, **common)
     return open_loop, closed_loop, controller
 
 

@@ -37,12 +37,13 @@ class Interrupts:
 
     def __init__(self) -> None:
         self.received = False
-        self._stops: list = []
+        self._stop = None
 
     def stop(self) -> None:
         """Stop watching: the handler there was before is back, the watching thread ends."""
-        while self._stops:
-            self._stops.pop()()
+        stop, self._stop = self._stop, None
+        if stop is not None:
+            stop()
 
 
 def watch_interrupts() -> Interrupts:
@@ -107,7 +108,7 @@ def watch_interrupts() -> Interrupts:
         os.close(write)  # the watching thread's read returns empty and it ends
         os.close(read)
 
-    watch._stops.append(stop)
+    watch._stop = stop
     return watch
 
 __dir__ = public_dir(__all__)

@@ -27,6 +27,7 @@ time.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from collections import deque
@@ -170,6 +171,7 @@ def _effective_inertias(mujoco, model, data, postures) -> NDArray:
     return np.array(result)
 
 
+@functools.lru_cache(maxsize=16)
 def torque_limits(body: Body, u_max: float, reversal_time: float) -> tuple[float, float]:
     """N·m per joint: the torque that reverses it from −u_max to +u_max in ``reversal_time``.
 
@@ -177,7 +179,8 @@ def torque_limits(body: Body, u_max: float, reversal_time: float) -> tuple[float
     base free, the other joint held): a reversal is torque-limited to about
     that time, shorter where the joint's inertia is smaller and longer where
     it is larger; the body's reaction (centrifugal and Coriolis torques)
-    takes a little of the torque in flight.
+    takes a little of the torque in flight. Computed once per body, speed and
+    time (a study's trials share them).
     """
     mujoco = require("mujoco", "mujoco", "the robot")
     model = mujoco.MjModel.from_xml_string(mjcf(body))
