@@ -152,33 +152,40 @@ def test_verify_ends_in_pass_or_fail(capsys):
     assert json.loads(capsys.readouterr().out)["passed"] is False
 
 
-UNCERTIFIED_BODY = """M = 30.808622934245875
-m1 = 6.022149423619651
-m2 = 11.47997682492576
-l1 = 0.45625100030679
-l2 = 0.7551751182734281
-r = 0.1058478761549568
-J = 1.803659375319248
-J1 = 0.0
-J2 = 0.008430141777556433
+UNCERTIFIED_BODY = """M = 51.292094184486714
+m1 = 8.187082041216497
+m2 = 13.314533685162695
+l1 = 0.628561063000872
+l2 = 0.8223265880140317
+r = 0.1250794767343793
+J = 1.6506889086397702
+J1 = 0.1954338715457485
+J2 = 0.34460040668013
 """
 
 
 def test_a_time_optimal_answer_that_pontryagin_does_not_certify_says_so(tmp_path, capsys):
-    """A dive whose sign condition fails by 6.5e-5 (tolerance 1e-5): it lands, uncertified."""
+    """A motion whose switches accumulate (benchmarks/bench_time_optimal_peer.py, 1.1 turns).
+
+    The arcs inserted where the sign condition fails shorten it, each less
+    than the last; after them the condition still fails by about 1e-4
+    (tolerance 1e-5): it lands, uncertified.
+    """
     body = tmp_path / "body.toml"
     body.write_text(UNCERTIFIED_BODY)
-    argv = ["plan", "--body", str(body), "--momentum", "88.97565886739378",
-            "--u-max", "4.765010720339589",
-            "--x0", "0.07679275975448929", "0.6231748054935016", "2.7541795331579344",
-            "--target", "0.12642086528938068", "0.08860062849082101", "12.178957493927314",
+    argv = ["plan", "--body", str(body), "--momentum", "-27.233583607050683",
+            "--u-max", "5.371781733394522",
+            "--x0", "0.2404370780332412", "-0.9457472097415998", "2.7781359686013554",
+            "--target", "-0.34572752692746045", "-0.9595405656278322", "-4.107077777182419",
             "--method", "time-optimal", "--json", "--quiet"]
     assert main(argv) == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert data["optimality_certified"] is False and data["pontryagin"]["holds"] is False
+    assert data["pontryagin"]["failures"]["sign_violation"] > data["pontryagin"]["tolerance"]
     assert max(map(abs, data["final_error"])) <= 1e-7
     assert captured.err.startswith("somersault: warning: the time-optimal motion lands, but")
+    assert f"(sign violation {data['pontryagin']['sign_violation']:.1e})" in captured.err
     assert captured.err.count("\n") == 1
     assert main(["plan", *PAPER, "--method", "time-optimal", "--json", "--quiet"]) == 0
     captured = capsys.readouterr()

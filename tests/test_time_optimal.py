@@ -283,9 +283,9 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
         assert grid.T == pytest.approx(fast.T, rel=0.05)
         assert np.max(np.abs(grid.u)) == pytest.approx(20.0, rel=1e-4)  # not 8
     # The refinement's multipliers of the end conditions, converted, are the costate
-    # that the Pontryagin check fits on its own in the request's units (12 rad/s: the
+    # that the Pontryagin check fits on its own in the request's units (10 rad/s: the
     # singular arcs on the law).
-    law = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=12.0, momentum=70.0,
+    law = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=10.0, momentum=70.0,
                method="time-optimal")
     assert law.singular_arcs == "law" and law.pontryagin.holds
     np.testing.assert_allclose(law.terminal_multipliers, law.pontryagin.costate_final,
@@ -1019,7 +1019,7 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     """
     import casadi
 
-    from somersault.planners.time_optimal import refinement
+    from somersault.planners.time_optimal import pipeline, refinement
 
     body, x0, target, u_max, momentum = FLAT_VALLEY
     starts, peaks = [], []
@@ -1038,6 +1038,7 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
                                      "stats": staticmethod(solver.stats)})()
 
     monkeypatch.setattr(casadi, "nlpsol", recording)
+    monkeypatch.setattr(pipeline, "REPAIRS", 0)  # only the refinement of the grid's structure
     monkeypatch.setattr(refinement, "_within", lambda rates, u_max: peaks.append(
         float(np.max(np.abs(rates))) / u_max) or within(rates, u_max))
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")

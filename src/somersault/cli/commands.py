@@ -66,9 +66,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _warn_uncertified(the_plan) -> None:
     check = getattr(the_plan, "pontryagin", None)
     if check is not None and not check.holds:
+        failing = ", ".join(f"{name.replace('_', ' ')} {value:.1e}"
+                            for name, value in check.failures.items())
         _warn(f"the time-optimal motion lands, but Pontryagin's conditions do not hold to "
-              f"{check.tolerance:g} (sign {check.sign_violation:.1e}, switches "
-              f"{check.switch_residual:.1e}): it is not certified time-optimal")
+              f"{check.tolerance:g} ({failing}): it is not certified time-optimal")
 
 
 def _landing_status(simulation) -> int:

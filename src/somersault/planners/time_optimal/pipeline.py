@@ -22,6 +22,7 @@ from .structure import (detect_structure, merged, rest_entered_singular, structu
                         structure_text)
 from .transcription import Transcription, TranscriptionError, transcribe
 from .guards import LONGEST_MOTION, _check_drift_reach, _check_scale, _duration, working_scale
+from .pontryagin import pontryagin_check
 from .result import TimeOptimalPlan, _at_target
 
 __all__ = ["plan_time_optimal", "SIMULATION_TOLERANCE", "SLOWER_TOLERANCE", "FINE_INTERVAL",
@@ -164,11 +165,21 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             f"{_duration(coarse.T, u_max, scale)}, longer than the {LONGEST_MOTION:g} s the "
             f"time-optimal method plans; more intervals= may find a shorter motion of many "
             f"joint cycles")
+    basins = [coarse]
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
-        coarse = _long_motion_basin(body, x0, shifted, coarse, u_work, p_work, intervals, seed)
+        basins = _long_motion_basins(body, x0, shifted, coarse, u_work, p_work, intervals,
+                                     seed)
     # The coarse grid finds the best basin; a finer one started from it resolves
     # short arcs (singular arcs of a few hundredths of a second) for the structure.
-    fine = max(fine_intervals, math.ceil(coarse.T / FINE_INTERVAL))
+    fine = max(fine_intervals, math.ceil(basins[0].T / FINE_INTERVAL))
+    on_fine = []  # (fine transcription, its basin): each basin carried onto the fine grid
+    for basin in basins:
+        try:
+            on_fine.append((transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
+                                       intervals=fine, warm_start=basin, substeps=1), basin))
+        except OptimizationError:
+            pass
+    first, coarse = min(on_fine, key=lambda pair: pair[0].T) if on_fine else (None, basins[0])
     logger.info("time-optimal: refining the switching structure on %d intervals", fine)
     coarse_in_request_units = _in_request_units(coarse, scale)
     failures: list[str] = []
@@ -176,13 +187,14 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     for attempt in range(2):
         # Attempt 2 reads the structure off a grid twice as fine, for arcs
         # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
-        working = transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
-                             intervals=fine * 2**attempt, warm_start=coarse, substeps=1)
+        working = first if attempt == 0 and first is not None else transcribe(
+            body, x0, shifted, u_max=u_work, momentum=p_work, intervals=fine * 2**attempt,
+            warm_start=coarse, substeps=1)
         structure = detect_structure(working, u_work, ranges=body.joint_ranges)
         transcription = _in_request_units(working, scale)
-        for refined in _refinements(body, x0, shifted, structure, working, u_work, p_work,
-                                    failures):
-            refined = _in_request_units(refined, scale)
+        for working_refined in _refinements(body, x0, shifted, structure, working, u_work,
+                                            p_work, failures):
+            refined = _in_request_units(working_refined, scale)
             candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
                                        turns, transcription, coarse_in_request_units)
             if not error <= SIMULATION_TOLERANCE:
@@ -198,18 +210,101 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             # A grid can only be slower than the exact answer: a refinement
             # slower than its own transcription has the wrong structure.
             if candidate.T <= transcription.T * (1.0 + 1e-6):
-                return dataclasses.replace(candidate, solve_time=time.perf_counter() - start)
-            if slower is None or candidate.T < slower.T:
-                slower = candidate
+                return _certified(body, model, candidate, working_refined, u_work, p_work, scale,
+                                  start)
+            if slower is None or candidate.T < slower[0].T:
+                slower = (candidate, working_refined)
             failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
                             f"{candidate.T:.9g} s) is slower than its transcription "
                             f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                             f"intervals)")
-    if slower is not None and slower.T <= slower.transcription.T * (1.0 + SLOWER_TOLERANCE):
-        return dataclasses.replace(slower, solve_time=time.perf_counter() - start)
+    if slower is not None and slower[0].T <= slower[0].transcription.T * (1.0 + SLOWER_TOLERANCE):
+        return _certified(body, model, *slower, u_work, p_work, scale, start)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
+
+
+REPAIRS = 3
+"""Rounds of arcs inserted where the Pontryagin check finds the sign condition broken.
+
+Structure detection reads the arcs off a grid and misses those shorter
+than about an interval (a joint switching away and back inside one): the
+refined motion then has bang arcs on which a joint's switching function
+takes the wrong sign, and an arc of the other bound inserted where the
+violation is largest shortens it (to first order, by the violation times
+the arc's length). A round inserts one arc per such bang arc and joint (or,
+once that fails, at the worst place alone), refines, and is kept only if
+the motion lands and is faster; a chattering
+junction (switches accumulating at a point) asks for ever more, ever
+shorter arcs, and the limit bounds that work."""
+
+INSERTED = 1e-4
+"""s (working problem): the initial length of an inserted arc (the refinement sets it)."""
+
+
+def _certified(body, model, plan, refined, u_work, p_work, scale, start):
+    """The plan, with arcs inserted where the Pontryagin check asks (:data:`REPAIRS`), checked.
+
+    ``refined`` is the working problem's refinement of ``plan``. The check of
+    the returned plan is its :attr:`~TimeOptimalPlan.pontryagin` (left to be
+    computed when first asked for on a plan with piecewise singular rates).
+    """
+    if refined.singular != "law":  # piecewise rates: nothing to insert into
+        return dataclasses.replace(plan, solve_time=time.perf_counter() - start)
+    check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
+    rounds, every, inserted, status = 0, True, 0, plan.refinement_status
+    while rounds < REPAIRS and not check.holds and check.sign_violations:
+        rounds += 1
+        places = check.sign_violations if every else check.sign_violations[:1]
+        structure = _inserted(refined, [(t * scale, joint) for t, joint, _ in places])
+        try:
+            working = refine(body, plan.x0, plan.target, structure, u_max=u_work,
+                             momentum=p_work)
+            candidate, error = _landed(body, model, _in_request_units(working, scale),
+                                       plan.x0, plan.target, plan.u_max, plan.momentum,
+                                       plan.turns, plan.transcription, plan.coarse_transcription)
+            better = (error <= SIMULATION_TOLERANCE and candidate.T < plan.T
+                      and candidate.joint_excursion()[0] <= JOINT_LIMIT_TOLERANCE)
+        except OptimizationError:
+            better = False
+        if not better:
+            if every and len(places) > 1:  # then one at a time, the worst first
+                every = False
+                continue
+            break
+        logger.info("time-optimal: %d arc(s) inserted where the sign condition fails shorten "
+                    "T by %.2e s", len(places), plan.T - candidate.T)
+        inserted += len(places)
+        candidate = dataclasses.replace(candidate, refinement_status=(
+            f"{status}; then {inserted} arc(s) inserted where Pontryagin's sign condition "
+            f"failed, refined: {candidate.refinement_status}"))
+        plan, refined = candidate, working
+        check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
+    plan = dataclasses.replace(plan, solve_time=time.perf_counter() - start)
+    plan.__dict__["pontryagin"] = check  # the cached property's value
+    return plan
+
+
+def _inserted(refined, places):
+    """The refined structure with an arc of the other bound at each (t in working s, joint)."""
+    edges = np.concatenate([[0.0], np.cumsum(refined.durations)])
+    inside = {}
+    for t, joint in places:
+        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(refined.kinds) - 1)
+        inside.setdefault(k, []).append((t, joint))
+    structure = []
+    for k, (kinds, duration) in enumerate(zip(refined.kinds, refined.durations)):
+        t = edges[k]
+        for at, joint in sorted(inside.get(k, [])):
+            flipped = tuple({"+": "-", "-": "+"}[kind] if i == joint else kind
+                            for i, kind in enumerate(kinds))
+            structure += [(kinds, max(at - t - 0.5 * INSERTED, 0.25 * INSERTED)),
+                          (flipped, INSERTED)]
+            t = at + 0.5 * INSERTED
+        structure.append((kinds, max(edges[k + 1] - t, 0.25 * INSERTED) if k in inside
+                          else duration))
+    return structure
 
 
 def _in_request_units(result, scale: float):
@@ -262,14 +357,27 @@ def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
     return OptimizationError("; ".join(str(error) for error in failures))
 
 
-def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, seed):
-    """The basin of a motion too long for its few coarse intervals to tell apart.
+BASIN_MARGIN = 1e-2
+"""Relative: the local optima of the long-motion multi-starts carried onto the fine grid.
+
+On a motion of many joint cycles the basins lie close together (within a
+few tenths of a percent of T) and a coarse grid's error is of that size, so
+it ranks them wrongly: every local optimum within this margin of the
+fastest is carried onto the fine grid, where the fastest is refined."""
+
+BASINS = 6
+"""The most local optima carried onto the fine grid (the fastest first)."""
+
+
+def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, seed):
+    """The basins of a motion too long for its few coarse intervals to tell apart.
 
     The multi-start runs again on three times as many intervals and on
-    intervals of at most :data:`COARSE_INTERVAL` (each at most 2000). No one
-    grid is always right (a finer multi-start can land in a worse basin too),
-    and a coarser grid's T is the more inflated, so each answer is carried
-    onto the finest of the grids (warm-started) and the fastest there is kept.
+    intervals of at most :data:`COARSE_INTERVAL` (each at most 2000). Every
+    converged local optimum within :data:`BASIN_MARGIN` of its grid's fastest
+    is carried onto the finest of the grids (warm-started; a coarser grid's
+    T is the more inflated); those that stay distinct and within the margin
+    there, at most :data:`BASINS`, are returned, fastest first.
     """
     answers = [coarse]
     grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
@@ -280,15 +388,26 @@ def _long_motion_basin(body, x0, target, coarse, u_max, momentum, intervals, see
         except OptimizationError:
             pass  # the other grids' answers remain
     finest = max(answer.intervals for answer in answers)
-    common = [answer for answer in answers if answer.intervals == finest]  # never empty
+    common = []
     for answer in answers:
-        if answer.intervals < finest:
+        for optimum in (answer, *answer.others):
+            if optimum.T > answer.T * (1.0 + BASIN_MARGIN):
+                continue
+            if optimum.intervals == finest:
+                common.append(optimum)
+                continue
             try:
                 common.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                         intervals=finest, warm_start=answer, **BASIN_SEARCH))
+                                         intervals=finest, warm_start=optimum, **BASIN_SEARCH))
             except OptimizationError:
                 pass  # that basin does not carry over
-    return min(common, key=lambda answer: answer.T)
+    basins = []
+    common.sort(key=lambda answer: answer.T)  # never empty: the finest grid's own answer
+    for optimum in common:
+        if (optimum.T <= common[0].T * (1.0 + BASIN_MARGIN) and len(basins) < BASINS
+                and all(abs(optimum.T - kept.T) > 1e-7 * kept.T for kept in basins)):
+            basins.append(optimum)
+    return basins
 
 
 def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):

@@ -76,9 +76,6 @@ class PontryaginCheck:
         is from its limit, at the samples (0 within
         :data:`~somersault.body.JOINT_LIMIT_TOLERANCE`; 0 for a body
         without ranges).
-    entry_multipliers : tuple of float
-        The refinement's multipliers of the entry conditions g(ψ) = 0 of its
-        singular arcs.
     scale : float
     tolerance : float
         The tolerance the conditions are held to.
@@ -99,14 +96,28 @@ class PontryaginCheck:
     holds: bool
     limit_violation: float = 0.0
     range_residual: float = 0.0
+    sign_violations: tuple[tuple[float, int, float], ...] = ()
 
     NOT_CHECKED: ClassVar[str] = ("second-order conditions (generalised Legendre–Clebsch on "
                                   "singular arcs, no conjugate points) and the abnormal case "
                                   "λ0 = 0 are not checked")
 
+    @property
+    def failures(self) -> dict[str, float]:
+        """The conditions that fail, each with its measure beyond ``tolerance`` (empty if none)."""
+        measures = {"hamiltonian": self.hamiltonian, "sign_violation": self.sign_violation,
+                    "switch_residual": self.switch_residual,
+                    "singular_residual": self.singular_residual,
+                    "limit_violation": self.limit_violation}
+        out = {name: value for name, value in measures.items() if not value <= self.tolerance}
+        if self.range_residual != 0.0:
+            out["range_residual"] = self.range_residual
+        return out
+
     def summary(self) -> dict[str, Any]:
         """Plain values for JSON."""
-        return {"holds": self.holds, "tolerance": self.tolerance,
+        return {"holds": self.holds, "tolerance": self.tolerance, "failures": self.failures,
+                "sign_violations": [list(place) for place in self.sign_violations],
                 "hamiltonian": self.hamiltonian, "sign_violation": self.sign_violation,
                 "switch_residual": self.switch_residual,
                 "singular_residual": self.singular_residual,
@@ -192,12 +203,12 @@ def pontryagin_check(plan: Plan, terminal_multipliers=(0.0, 0.0, 0.0),
                             for _, u, arc, h_row, _ in samples])
     scale = float(np.max(np.abs(sigma))) or 1.0
     sign_violation, switch_residual, singular_residual = -np.inf, 0.0, 0.0
-    limit_violation, range_residual = -np.inf, 0.0
+    limit_violation, range_residual, worst = -np.inf, 0.0, {}
     model = symbolic_model(plan.body, float(plan.momentum))
     singular_g = [NumericFunction(model.singular[j]) for j in (0, 1)]
     ranges = plan.body.joint_ranges
-    for (t, u, arc, _, _), s in zip(samples, sigma):
-        psi = plan.x(t)[:2]
+    postures = plan.x(np.array([sample[0] for sample in samples]))[:, :2]
+    for (t, u, arc, _, _), s, psi in zip(samples, sigma, postures):
         range_residual = max(range_residual, plan.body.joint_excursion(*psi)[0])
         for j in (0, 1):
             if arc.kind[j] in LIMIT_KINDS:
@@ -211,7 +222,10 @@ def pontryagin_check(plan: Plan, terminal_multipliers=(0.0, 0.0, 0.0),
             if singular(arc.kind[j]):
                 singular_residual = max(singular_residual, abs(s[j]) / scale)
             elif arc.t_start < t < arc.t_end:
-                sign_violation = max(sign_violation, s[j] * math.copysign(1.0, u[j]) / scale)
+                violation = s[j] * math.copysign(1.0, u[j]) / scale
+                sign_violation = max(sign_violation, violation)
+                if violation > max(tolerance, worst.get((id(arc), j), (0, 0, -np.inf))[2]):
+                    worst[id(arc), j] = (float(t), j, float(violation))
             if any(abs(t - ts) <= 1e-12 and j == js for ts, js in switches):
                 switch_residual = max(switch_residual, abs(s[j]) / scale)
     hamiltonian_max = float(np.max(np.abs(hamiltonian)))
@@ -226,6 +240,7 @@ def pontryagin_check(plan: Plan, terminal_multipliers=(0.0, 0.0, 0.0),
         hamiltonian=hamiltonian_max, sign_violation=sign_violation,
         switch_residual=float(switch_residual), singular_residual=float(singular_residual),
         entry_multipliers=entries, scale=scale, tolerance=tolerance, holds=holds,
-        limit_violation=float(limit_violation), range_residual=range_residual)
+        limit_violation=float(limit_violation), range_residual=range_residual,
+        sign_violations=tuple(sorted(worst.values(), key=lambda place: -place[2])))
 
 __dir__ = public_dir(__all__)

@@ -16,6 +16,7 @@ build.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -56,6 +57,8 @@ class Transcription:
         (guess, T, status) of every run.
     solve_time : float
         Seconds, all runs together.
+    others : tuple of Transcription
+        The other converged runs' answers (each with no ``others``), fastest first.
     """
 
     intervals: int
@@ -66,6 +69,7 @@ class Transcription:
     guess: str
     runs: tuple[tuple[str, float, str], ...]
     solve_time: float
+    others: tuple = field(default=(), repr=False, compare=False)
 
 
 SHARED_STEPS = 64
@@ -315,19 +319,20 @@ def _ipopt_run(solver, U, X, T, parameters, bounds, intervals: int):
 
 def _best_run(candidates, run, intervals: int) -> Transcription:
     """The fastest converged of ``run(U, X, T)`` over the (name, U, X, T) ``candidates``."""
-    runs, best = [], None
+    runs, converged = [], []
     start = time.perf_counter()
     for name, U, X, T in candidates:
         status, T_run, u, x = run(U, X, T)
         runs.append((name, float(T_run), status))
-        if status.endswith(_CONVERGED) and (best is None or T_run < best[1]):
-            best = (name, float(T_run), status, u, x)
+        if status.endswith(_CONVERGED):
+            converged.append((float(T_run), len(runs), name, status, u, x))
     elapsed = time.perf_counter() - start
-    if best is None:
+    if not converged:
         raise TranscriptionError(tuple(runs), intervals)
-    name, T_best, status, u, x = best
-    return Transcription(intervals=intervals, T=T_best, u=u, x=x, status=status, guess=name,
-                         runs=tuple(runs), solve_time=elapsed)
+    answers = [Transcription(intervals=intervals, T=T_run, u=u, x=x, status=status, guess=name,
+                             runs=tuple(runs), solve_time=elapsed)
+               for T_run, _, name, status, u, x in sorted(converged, key=lambda c: c[:2])]
+    return dataclasses.replace(answers[0], others=tuple(answers[1:]))
 
 
 def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals: int,

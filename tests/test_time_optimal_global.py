@@ -1,0 +1,103 @@
+"""The time-optimal method's search for the global optimum and its certificate.
+
+A grid misses arcs shorter than its intervals, and on a long motion of many
+joint cycles a coarse grid ranks close basins wrongly: the method inserts
+arcs where the Pontryagin check finds the sign condition broken, and
+carries every close local optimum of its multi-starts onto the fine grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from somersault import Body, plan, simulate
+from somersault.planners.time_optimal import PontryaginCheck, transcribe
+
+# A random body of the peer benchmark (benchmarks/bench_time_optimal_peer.py), rounded:
+# 1.7 somersault-equivalents in 1.1 s, 14 arcs with singular ones.
+SHORT_ARC = dict(
+    body=Body(M=68.12, m1=5.44, m2=17.01, l1=0.601, l2=0.729, r=0.151, J=1.077),
+    x0=(-0.2656, 0.1515, 1.7942), target=(-0.9465, 0.9623, 12.6663), u_max=7.154,
+    momentum=78.92)
+
+
+def _plan(case, **options):
+    return plan(case["body"], case["x0"], case["target"], u_max=case["u_max"],
+                momentum=case["momentum"], method="time-optimal", **options)
+
+
+def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails(monkeypatch):
+    from somersault.planners.time_optimal import pipeline
+
+    repaired = _plan(SHORT_ARC)
+    monkeypatch.setattr(pipeline, "REPAIRS", 0)
+    as_read = _plan(SHORT_ARC)
+    check = as_read.pontryagin
+    # The structure read off the grid: every condition holds but the sign condition,
+    # broken on a bang arc where a short arc of the other bound belongs.
+    assert not check.holds and set(check.failures) == {"sign_violation"}
+    t, joint, worst = check.sign_violations[0]
+    assert worst == check.sign_violation == check.failures["sign_violation"]
+    assert worst > check.tolerance
+    arc = next(arc for arc in as_read.arcs if arc.t_start <= t < arc.t_end)
+    assert arc.kind[joint] in "+-"
+    # Inserted and refined, that arc makes the motion faster and certified.
+    assert repaired.T < as_read.T
+    assert repaired.pontryagin.holds and repaired.pontryagin.failures == {}
+    assert len(repaired.arcs) > len(as_read.arcs)
+    inserted = [a for a in repaired.arcs if a.kind[joint] not in (arc.kind[joint], "singular")
+                and abs(0.5 * (a.t_start + a.t_end) - t) < 0.05 * as_read.T]
+    assert inserted and max(a.duration for a in inserted) < 0.01 * as_read.T
+    error = simulate(SHORT_ARC["body"], SHORT_ARC["x0"], repaired,
+                     momentum=SHORT_ARC["momentum"]).final_error
+    assert np.max(np.abs(error)) <= 1e-8
+
+
+def test_the_failures_of_a_check_name_each_condition_and_its_measure():
+    check = PontryaginCheck(
+        costate_final=(0.0, 0.0, 1.0), refinement_costate=(0.0, 0.0, 1.0), hamiltonian=2e-5,
+        sign_violation=-1e-3, switch_residual=1e-6, singular_residual=float("nan"),
+        entry_multipliers=(), scale=1.0, tolerance=1e-5, holds=False, limit_violation=0.0,
+        range_residual=3e-9)
+    assert check.failures == {"hamiltonian": 2e-5, "singular_residual": check.singular_residual,
+                              "range_residual": 3e-9}
+    summary = check.summary()
+    assert set(summary["failures"]) == {"hamiltonian", "singular_residual", "range_residual"}
+    assert summary["sign_violations"] == []
+
+
+# Another, rounded: 3.1 somersault-equivalents in 3.1 s, with many joint cycles, where
+# the basins lie within a few tenths of a percent of each other.
+CLOSE_BASINS = dict(
+    body=Body(M=44.11, m1=7.49, m2=9.97, l1=0.649, l2=0.691, r=0.185, J=1.407, J2=0.0931),
+    x0=(0.5706, 0.5424, -0.5071), target=(-0.0863, 0.2820, -20.1662), u_max=4.93,
+    momentum=-38.86)
+
+
+def test_a_long_motion_finds_the_best_basin_a_thorough_multi_start_finds():
+    """Every start of a 32-interval multi-start carried onto 160 intervals, against the method.
+
+    A grid's motion is a motion of the exact problem (its rates are piecewise
+    constant), so none can be faster than the optimum: the method's T must be
+    at most the fastest of them. One start alone (the two-switch plan, the
+    one a user would pick) ends in a worse basin.
+    """
+    from somersault.planners.time_optimal import transcription as module
+
+    case = CLOSE_BASINS
+    args = (case["body"], case["x0"], case["target"])
+    options = dict(u_max=case["u_max"], momentum=case["momentum"])
+    fastest = _plan(case)
+    # The two-switch plan, four two-arc patterns and two random starts.
+    coarse = transcribe(*args, **options, intervals=32)
+    assert len(coarse.others) == len(coarse.runs) - 1 == 6  # all converged
+    on_fine = [transcribe(*args, **options, intervals=160, substeps=1, warm_start=run).T
+               for run in (coarse, *coarse.others)]
+    assert len(set(np.round(on_fine, 6))) >= 4  # distinct basins
+    assert fastest.T <= min(on_fine) * (1 + 1e-7)
+    single = module._initial_guesses(*args, **options, intervals=160)[0][0]
+    assert single == "two-switch plan"
+    alone = transcribe(*args, **options, intervals=160, substeps=1, guesses=1)
+    assert alone.T > fastest.T * (1 + 1e-4)
+    error = simulate(case["body"], case["x0"], fastest, momentum=case["momentum"]).final_error
+    assert np.max(np.abs(error)) <= 1e-8
