@@ -178,7 +178,7 @@ def test_holding_loops_decide_whether_the_body_can_wait(nam2003):
 
 def test_least_momentum_for_the_paper_dive(nam2003, monkeypatch):
     from somersault.planners import time_optimal
-    from somersault.planners.time_optimal import DIRECT_SPEEDS
+    from somersault.planners.time_optimal import WORKING_SPEED
 
     trials = []
 
@@ -191,9 +191,9 @@ def test_least_momentum_for_the_paper_dive(nam2003, monkeypatch):
     dive = Dive(nam2003, 70.0, 4.0, FAST)
     solution = least_momentum(dive)
     monkeypatch.undo()
-    # The working problem's joint speed lies in the band the method's grids are made for.
+    # The working problem's joint speed, the one the method's grids are made for.
     assert len(trials) == solution.iterations >= 5
-    assert all(DIRECT_SPEEDS[0] <= u_max <= DIRECT_SPEEDS[1] for u_max, _ in trials)
+    assert all(u_max == WORKING_SPEED for u_max, _ in trials)
     assert 0 < solution.momentum < 70.0
     assert 0.0 <= solution.margin < 0.01
     assert solution.minimum_time <= FAST.flight_time

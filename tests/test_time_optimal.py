@@ -207,18 +207,18 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
         plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=1e4, momentum=70.0,
              method="time-optimal")
     assert info.value.field == "u_max" and info.value.value == 1e4
-    # 31 rad of joint travel: 31 s at 1 rad/s, the working problem's bound of any
-    # slower request (62 s at 0.5 rad/s); at 1.5 rad/s it passes the check. (No
-    # momentum: at P0 = 70 the drift would carry the body past θ = 6 first.)
-    far = (31.0, 0.0, 6.0)
+    # 124 rad of joint travel: 31 s at the working 4 rad/s, whatever the request's bound
+    # (248 s at 0.5 rad/s, 31 s at 4). (No momentum: at P0 = 70 the drift would carry the
+    # body past θ = 6 first.)
+    far = (124.0, 0.0, 6.0)
     with pytest.raises(InvalidInputError) as info:
         plan(nam2003, (0.0, 0.0, 0.0), far, u_max=0.5, momentum=0.0, method="time-optimal")
     assert info.value.field == "target" and info.value.value == far
     # The bound quoted in the request's seconds and the working problem's, and the limit.
-    assert _numbers_in(info.value) >= {62.0, 31.0, LONGEST_MOTION}
+    assert _numbers_in(info.value) >= {248.0, 31.0, LONGEST_MOTION, 4.0}
     with pytest.raises(InvalidInputError) as info:
-        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=1.0, momentum=0.0, method="time-optimal")
-    assert info.value.field == "target" and 62.0 not in _numbers_in(info.value)
+        plan(nam2003, (0.0, 0.0, 0.0), far, u_max=4.0, momentum=0.0, method="time-optimal")
+    assert info.value.field == "target" and 248.0 not in _numbers_in(info.value)
     assert _numbers_in(info.value) >= {31.0, LONGEST_MOTION}
     from somersault.planners.time_optimal.guards import _check_scale, working_scale
 
@@ -226,11 +226,9 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
         _check_scale(nam2003, (0.0, 0.0, 0.0), target, u_max, momentum, working_scale(u_max),
                      modulo_2pi)
 
-    for u_max in (1.5, 1e3):  # 20.7 s; 31 rad at the working 8 rad/s, 3.9 s
-        check(far, u_max)
-    # At the bound: 30 rad at 1 rad/s passes, however slow the request.
-    for u_max in (1.0, 1e-6):
-        check((30.0, 0.0, 6.0), u_max)
+    # At the bound: 120 rad, 30 s at 4 rad/s, passes, however slow or fast the request.
+    for u_max in (4.0, 1e3, 1e-6):
+        check((120.0, 0.0, 6.0), u_max)
     # A target angle 1e5 rad away: the body turns at most |P0| / I_min + u_max · max(|γ2| +
     # |γ3|) = 11.87 rad/s (the bound with its 1 % margin), so any motion lasts 8424 s.
     # Refused before any solve (it ran for minutes); with modulo_2pi the angle is free.
@@ -245,10 +243,12 @@ def test_requests_outside_the_methods_range_are_refused_before_any_solve(nam2003
         check((0.0, 0.0, 30.1 * fastest), 4.0)
     assert info.value.field == "target"
     check((0.0, 0.0, 30.1 * fastest), 4.0, modulo_2pi=True)
-    # Without momentum only the limbs turn the body: the cat to 40 rad at 1 rad/s.
+    # Without momentum only the limbs turn the body, at <= 4.50 rad/s at the working
+    # 4 rad/s: the cat to 160 rad takes >= 35.6 s there, to 130 rad 28.9 s.
     with pytest.raises(InvalidInputError) as info:
-        check((0.0, 0.0, 40.0), 1.0, momentum=0.0)
-    assert info.value.field == "target" and 40.0 in _numbers_in(info.value)
+        check((0.0, 0.0, 160.0), 1.0, momentum=0.0)
+    assert info.value.field == "target" and {160.0, 35.6} <= _numbers_in(info.value)
+    check((0.0, 0.0, 130.0), 1.0, momentum=0.0)
 
 
 def _numbers_in(error) -> set[float]:
@@ -297,16 +297,16 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
 
 
 def test_a_motion_longer_than_the_method_plans_is_refused_after_the_basin_search(nam2003):
-    # The falling cat turning 3 rad while one joint travels 29 rad: the basin
-    # search's motion lasts 45 s at 1 rad/s, and 10 times as long at 0.1 rad/s,
+    # The falling cat turning 3 rad while one joint travels 60 rad: the basin
+    # search's motion lasts 42.2 s at 4 rad/s, and 10 times as long at 0.4 rad/s,
     # which is the same working problem.
-    target = (29.0, 0.0, 3.0)
+    target = (60.0, 0.0, 3.0)
     with pytest.raises(OptimizationError) as info:
-        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=1.0, momentum=0.0, method="time-optimal")
-    assert 45.2 in _numbers_in(info.value) and 452.0 not in _numbers_in(info.value)
+        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=4.0, momentum=0.0, method="time-optimal")
+    assert 42.2 in _numbers_in(info.value) and 422.0 not in _numbers_in(info.value)
     with pytest.raises(OptimizationError) as info:
-        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.1, momentum=0.0, method="time-optimal")
-    assert {452.0, 45.2, LONGEST_MOTION} <= _numbers_in(info.value)
+        plan(nam2003, (0.0, 0.0, 0.0), target, u_max=0.4, momentum=0.0, method="time-optimal")
+    assert {422.0, 42.2, LONGEST_MOTION} <= _numbers_in(info.value)
     assert f"{LONGEST_MOTION:g} s" in str(info.value)
 
 
@@ -661,7 +661,7 @@ SHORT_BANG_ARC = (  # 2 somersaults at P0 +138: a short (-,-) arc before a singu
     (0.006217789040279975, 0.2970715013543045, 14.085462278526082), 5.44505623605663,
     138.38303001655157)
 
-FLAT_VALLEY = (  # 1 somersault at P0 +62 (30 further dives, seed 11): unbounded, 1.31 u_max
+FLAT_VALLEY = (  # 1 somersault at P0 +62 (30 further dives, seed 11): singular arcs
     somersault.Body(M=47.68168873457436, m1=5.720381712557406, m2=20.450133013975623,
                     l1=0.6237719146946985, l2=0.9242550039256336, r=0.22323130394463878,
                     J=2.3596956247929874, J1=0.0, J2=0.0),
@@ -669,13 +669,13 @@ FLAT_VALLEY = (  # 1 somersault at P0 +62 (30 further dives, seed 11): unbounded
     (0.20879369008280058, -0.3435172509970782, 7.462181146571911), 6.713200872013109,
     62.363752828747764)
 
-TWO_BLIPS = (  # 2 somersaults at P0 -101 (30 further dives, seed 11): blips around an arc
-    somersault.Body(M=62.718445643043495, m1=11.890619104323186, m2=20.573160023508375,
-                    l1=0.6893216649351994, l2=0.5715796891479176, r=0.12476197965029598,
-                    J=1.188120822043396, J1=0.0, J2=0.0),
-    (-0.27783720457694194, 0.25206273409528923, 2.722434820517596),
-    (-0.03637163615895089, 0.19444097978858932, -9.843935793841577), 7.22453143858905,
-    -101.10862163498436)
+TWO_BLIPS = (  # 2.5 somersaults at P0 +130 (30 further dives, seed 7): blips around an arc
+    somersault.Body(M=69.21579003522358, m1=8.124181352850169, m2=15.296325806367136,
+                    l1=0.6689621571148002, l2=0.8342453381967678, r=0.18709792957792337,
+                    J=1.5253041565216392, J1=0.0, J2=0.0),
+    (0.03902963975571794, 0.9018763911636996, -0.43984268875907606),
+    (-0.1992006026681935, 0.24483131780968703, 15.26812057918989), 6.705884799994374,
+    130.1536514091396)
 
 
 RINGING_REST = (  # 1.5 somersaults at P0 +78: the grid rings around a held tuck
@@ -864,21 +864,27 @@ def test_two_short_arcs_side_by_side_are_not_blips():
 def test_two_blips_around_a_singular_arc_are_dropped_together():
     """Held at zero together they give a KKT point of the whole structure, and the law."""
     ca = pytest.importorskip("casadi")
-    from somersault.planners.time_optimal import refine
+    from somersault.planners.time_optimal import WORKING_SPEED, refine, working_scale
     from somersault.planners.time_optimal.refinement import _multipliers, blips
     from somersault.planners.time_optimal.shooting import single_shooting
 
     body, x0, target, u_max, momentum = TWO_BLIPS
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
     assert fastest.singular_arcs == "law"
-    assert "without the blips (+,+) (arc 2), (+,+) (arc 4)" in fastest.refinement_status
     assert np.max(np.abs(fastest.final_error)) <= 1e-7
     structure = detect_structure(fastest.transcription, u_max)
     held = blips(structure, fastest.transcription.T / fastest.transcription.intervals)
-    assert held == [1, 3] and len(fastest.arcs) == len(structure) - 2
+    assert len(held) == 2 and held[1] - held[0] == 2  # around the one arc between them
+    named = ", ".join(f"({'%s,%s' % structure[i][0]}) (arc {i + 1})" for i in held)
+    assert f"without the blips {named}" in fastest.refinement_status
+    assert len(fastest.arcs) == len(structure) - 2
+    # Posed as the method poses it, at its working speed (time c times longer).
+    c = working_scale(u_max)
+    structure = [(kinds, duration * c) for kinds, duration in structure]
+    u_max, momentum = WORKING_SPEED, momentum / c
     refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum,
                      held=tuple(held))
-    assert refined.durations.sum() == pytest.approx(fastest.T, rel=1e-12)
+    assert refined.durations.sum() / c == pytest.approx(fastest.T, rel=1e-12)
     # Each blip's insertion derivative, from the whole Jacobian of the end and
     # entry conditions with the kept arcs' least-squares multipliers: >= 0 to 1e-6.
     durations, equalities, _, _, _, _, _ = single_shooting(body, x0, target, structure,
@@ -979,12 +985,13 @@ def test_a_refinement_stopped_early_is_projected_onto_its_end_conditions(nam2003
 
 
 def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
-    """A dive whose singular-arc law breaks u_max at the start (by 4 %), and unbounded by 9 %.
+    """A dive whose singular-arc law breaks u_max at the start (by 1.2 %).
 
     The refinement bounds the rates at the singular arcs' ends from the
     start; the motion keeps |u| <= u_max everywhere and lands. Forced
     through the other path (solved without the bounds, then again with every
-    step's), it ends at the same T.
+    step's), its unbounded answer taken for one that breaks the bound, it
+    ends at the same T.
     """
     from somersault.planners.time_optimal import refinement
 
@@ -1001,21 +1008,23 @@ def test_singular_rates_that_break_the_bound_are_bounded_again(monkeypatch):
     assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
     checks.clear()
     monkeypatch.setattr(refinement, "_within", lambda rates, u_max: checks.append(
-        within(rates, u_max) if checks else True) or checks[-1])  # the start passes
+        within(rates, u_max) if len(checks) > 1 else not checks) or checks[-1])
     other = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
-    assert checks[:2] == [True, False]  # unbounded, the answer broke the bound
+    assert checks[:2] == [True, False]  # the start passes; unbounded, the answer does not
     assert other.T == pytest.approx(fastest.T, rel=1e-12)
     assert np.max(np.abs(other.u(np.linspace(0.0, other.T, 2001)))) <= u_max * (1 + 1e-9)
 
 
 def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
-    """A dive whose unbounded refinement breaks u_max by 31 %: bounded, it starts from the grid.
+    """A dive whose unbounded refinement is taken for one that breaks u_max: bounded, it
+    starts from the grid.
 
     The grid's durations keep the singular rates within u_max (so the
-    refinement first solves without their bounds); its unbounded answer
-    shrinks a 75 ms arc to nothing with the rates at 1.31 u_max. The bounded
-    pass starts again from the grid's durations, converges (no projection),
-    keeps |u| <= u_max and lands, no slower than the grid.
+    refinement first solves without their bounds). An unbounded answer that
+    breaks them may have run far along a direction the bound forbids (an arc
+    shrunk to nothing, the rates well past u_max): the bounded pass starts
+    again from the grid's durations, converges (no projection), keeps
+    |u| <= u_max and lands, no slower than the grid.
     """
     import casadi
 
@@ -1040,9 +1049,9 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     monkeypatch.setattr(casadi, "nlpsol", recording)
     monkeypatch.setattr(pipeline, "REPAIRS", 0)  # only the refinement of the grid's structure
     monkeypatch.setattr(refinement, "_within", lambda rates, u_max: peaks.append(
-        float(np.max(np.abs(rates))) / u_max) or within(rates, u_max))
+        float(np.max(np.abs(rates))) / u_max) or (within(rates, u_max) and len(peaks) != 2))
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
-    assert len(starts) == 2 and peaks[0] <= 1.0 and peaks[1] > 1.2  # the grid kept it
+    assert len(starts) == 2 and peaks[0] <= 1.0  # the grid kept the bound
     np.testing.assert_array_equal(starts[1], starts[0])  # the bounded pass: the grid again
     assert "Maximum_Iterations" not in fastest.refinement_status
     assert fastest.singular_arcs == "law"
@@ -1051,18 +1060,20 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     assert fastest.T <= fastest.transcription.T
 
 def test_a_long_motion_gets_a_finer_basin_search(nam2003):
-    """A 13 s falling-cat motion: 8 coarse intervals of ~1.8 s alone pick a basin 8 % slower.
+    """A 5 s falling-cat motion: 8 coarse intervals of ~0.7 s alone pick a basin 8 % slower.
 
     The further multi-starts (24 intervals, and intervals of at most
     COARSE_INTERVAL) find the same motion as a search that starts from 24
-    intervals (and takes the same long-motion path).
+    intervals (and takes the same long-motion path). (At the working speed,
+    4 rad/s, so that the grids' seconds are the motion's.)
     """
-    from somersault.planners.time_optimal import COARSE_INTERVAL
+    from somersault.planners.time_optimal import COARSE_INTERVAL, WORKING_SPEED
 
     x0, target = (1.5, -1.5, 0.0), (-1.5, 1.5, -1.0)
-    fastest = plan(nam2003, x0, target, u_max=1.5, momentum=0.0, method="time-optimal")
+    fastest = plan(nam2003, x0, target, u_max=WORKING_SPEED, momentum=0.0,
+                   method="time-optimal")
     assert fastest.coarse_transcription.intervals >= fastest.T / COARSE_INTERVAL
-    on_24 = plan(nam2003, x0, target, u_max=1.5, momentum=0.0, method="time-optimal",
+    on_24 = plan(nam2003, x0, target, u_max=WORKING_SPEED, momentum=0.0, method="time-optimal",
                  intervals=24)
     assert fastest.T == pytest.approx(on_24.T, rel=1e-9)
     assert np.max(np.abs(simulate(nam2003, x0, fastest, momentum=0.0).final_error)) <= 1e-7

@@ -9,8 +9,10 @@ carries every close local optimum of its multi-starts onto the fine grid.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from somersault import Body, plan, simulate
+from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import PontryaginCheck, transcribe
 
 # A random body of the peer benchmark (benchmarks/bench_time_optimal_peer.py), rounded:
@@ -101,3 +103,27 @@ def test_a_long_motion_finds_the_best_basin_a_thorough_multi_start_finds():
     assert alone.T > fastest.T * (1 + 1e-4)
     error = simulate(case["body"], case["x0"], fastest, momentum=case["momentum"]).final_error
     assert np.max(np.abs(error)) <= 1e-8
+
+
+@pytest.mark.parametrize("c", [2.5, 0.4])
+def test_the_same_request_at_c_times_the_speed_and_momentum_takes_T_over_c(c):
+    """(c·u_max, c·P0) is (u_max, P0) with time divided by c: one working problem, one answer.
+
+    The method plans both at its working speed, so the answers agree to the
+    digits its solvers give, not to the accuracy of two different grids. (The
+    working problems' P0 differ in the last bit, c·P0 / (c·u_max / 4) against
+    P0 / (u_max / 4), and the refinement stops at IPOPT's acceptable level:
+    T, stationary along the end conditions, agrees to 1e-9; the switching
+    times, on which T depends only to second order there, to 1e-6.)
+    """
+    body = Body.nam2003()
+    base, scaled = (plan(body, EXAMPLE.x0, EXAMPLE.target, u_max=3.0 * k, momentum=70.0 * k,
+                         method="time-optimal") for k in (1.0, c))
+    assert scaled.T * c == pytest.approx(base.T, rel=1e-9)
+    assert [arc.kind for arc in scaled.arcs] == [arc.kind for arc in base.arcs]
+    np.testing.assert_allclose([arc.t_end * c for arc in scaled.arcs],
+                               [arc.t_end for arc in base.arcs], rtol=1e-6)
+    for fastest, k in ((base, 1.0), (scaled, c)):
+        assert max(abs(rate) for arc in fastest.arcs for rate in arc.u) <= 3.0 * k * (1 + 1e-12)
+        error = simulate(body, EXAMPLE.x0, fastest, momentum=70.0 * k).final_error
+        assert np.max(np.abs(error)) <= 1e-8

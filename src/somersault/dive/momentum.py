@@ -87,7 +87,8 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
         time-optimal method's
         :data:`~somersault.planners.time_optimal.FASTEST_JOINTS`.
     """
-    from ..planners.time_optimal import FASTEST_JOINTS, transcribe, working_scale  # noqa: PLC0415
+    from ..planners.time_optimal import (  # noqa: PLC0415
+        FASTEST_JOINTS, WORKING_SPEED, transcribe, working_scale)
 
     _check_dive(dive)
     if dive.u_max > FASTEST_JOINTS:
@@ -112,9 +113,9 @@ def least_momentum(dive: Dive, *, tolerance: float = 1e-3, largest_factor: float
         iterations += 1
         logger.debug("least_momentum trial %d: |P0| = %.6g kg·m²/s, transcribed at "
                      "u_max = %.6g rad/s, P0 = %.6g kg·m²/s (the working problem)", iterations,
-                     magnitude, dive.u_max / scale, sign * magnitude / scale)
+                     magnitude, WORKING_SPEED, sign * magnitude / scale)
         try:
-            working = transcribe(dive.body, x0, target, u_max=dive.u_max / scale,
+            working = transcribe(dive.body, x0, target, u_max=WORKING_SPEED,
                                  momentum=sign * magnitude / scale, intervals=intervals)
             found = working.T <= T_f * scale
         except SomersaultError:

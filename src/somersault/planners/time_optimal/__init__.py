@@ -70,10 +70,11 @@ step) within the ranges; every candidate is checked against them on
 samples of each arc. :func:`pontryagin_check` then tests the conditions of
 the direct adjoining form on the boundary arcs (see :class:`PontryaginCheck`).
 
-Outside :data:`DIRECT_SPEEDS` (1 to 8 rad/s) the three steps solve the
-equivalent problem at the nearer end u_w of that band, with u_max and P0
-divided by c = u_max / u_w (θ's drift is linear in P0), whose time is c
-times as long, and the refined answer is landed at the request's bound.
+Every request is solved as the equivalent problem at :data:`WORKING_SPEED`
+(4 rad/s), with u_max and P0 divided by c = u_max / 4 (θ's drift is linear
+in P0), whose time is c times as long: one set of grids and tolerances
+serves every speed bound, and the refined answer is landed at the
+request's bound.
 
 The answer is checked against Pontryagin's conditions (:func:`pontryagin_check`)
 and by an independent :func:`~somersault.simulate`; a motion that does not
@@ -85,7 +86,7 @@ from __future__ import annotations
 
 from ..._namespace import public_dir
 from ...errors import OptimizationError
-from .guards import DIRECT_SPEEDS, FASTEST_JOINTS, LONGEST_MOTION, REACTION_MARGIN, working_scale
+from .guards import WORKING_SPEED, FASTEST_JOINTS, LONGEST_MOTION, REACTION_MARGIN, working_scale
 from .pipeline import (BASIN_SEARCH, COARSE_INTERVAL, FINE_INTERVAL, SIMULATION_TOLERANCE,
                        SLOWER_TOLERANCE, plan_time_optimal)
 from .pontryagin import PontryaginCheck, pontryagin_check
@@ -98,6 +99,6 @@ __all__ = ["TimeOptimalPlan", "Transcription", "TranscriptionError", "Pontryagin
            "OptimizationError", "plan_time_optimal", "transcribe", "detect_structure", "refine",
            "refine_without_blips", "refine_piecewise", "pontryagin_check", "working_scale",
            "SIMULATION_TOLERANCE", "SLOWER_TOLERANCE", "FINE_INTERVAL", "COARSE_INTERVAL",
-           "DIRECT_SPEEDS", "FASTEST_JOINTS", "LONGEST_MOTION", "BASIN_SEARCH", "REACTION_MARGIN"]
+           "WORKING_SPEED", "FASTEST_JOINTS", "LONGEST_MOTION", "BASIN_SEARCH", "REACTION_MARGIN"]
 
 __dir__ = public_dir(__all__)

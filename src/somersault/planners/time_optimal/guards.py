@@ -14,26 +14,29 @@ from ...body import Body
 from ...errors import (MODULO_2PI_HINT, InvalidInputError, UnreachableTargetError)
 from ...dynamics import reaction_bound
 
-__all__ = ["DIRECT_SPEEDS", "FASTEST_JOINTS", "LONGEST_MOTION", "REACTION_MARGIN",
+__all__ = ["WORKING_SPEED", "FASTEST_JOINTS", "LONGEST_MOTION", "REACTION_MARGIN",
            "working_scale"]
 
 
-DIRECT_SPEEDS = (1.0, 8.0)
-"""rad/s: the speed bounds the method plans with directly.
+WORKING_SPEED = 4.0
+"""rad/s: the one speed bound the method plans with; every request is planned as the
+equivalent problem at it.
 
-Its grids, steps and tolerances are in seconds, set for joints of a few
-rad/s. A bound outside this band is planned as the equivalent problem at the
-nearer end u_w: (u_max, P0) / c at c = u_max / u_w, whose time is c times as
-long (θ's drift is linear in P0), and the answer is landed at the request's
-bound. The paper's dive at 20 rad/s failed directly and plans this way (as
-8 rad/s at P0 = 28); the falling cat at 0.05 rad/s, a 135 s motion the
-grids in seconds could not plan, is the cat at 1 rad/s."""
+θ's drift is linear in P0, so (u_max, P0) and (u_max / c, P0 / c) are one
+problem, its time stretched by c: with c = u_max / WORKING_SPEED the method
+solves the working problem (WORKING_SPEED, P0 / c), in time τ = c·t (time
+in units of 4 / u_max, which is u_max·t / 4), and lands the answer at the
+request's bound. So one set of grids, steps and tolerances, in working
+seconds (:data:`~.pipeline.COARSE_INTERVAL`, :data:`~.pipeline.FINE_INTERVAL`,
+the shooting's steps), serves every speed bound, and the same request at
+c·u_max and c·P0 takes exactly T / c. 4 rad/s is the paper's bound, at which
+the grids were set."""
 
 FASTEST_JOINTS = 1e3
 """rad/s: the largest u_max the method plans with.
 
 Planned directly, the paper's dive at 1e4 rad/s stalled fatrop's restoration
-phase for minutes. Through :data:`DIRECT_SPEEDS` it plans, but the faster the
+phase for minutes. Through :data:`WORKING_SPEED` it plans, but the faster the
 joints against the drift, the slower the working problem's drift P0 / c and
 the longer and more intricate its motion: the paper's dive takes 33 s to plan
 at 1e3 rad/s (working T 10.3 s); at 1e4 one run took 80 s, another had not
@@ -42,23 +45,22 @@ but a bound on the ratio |P0| / u_max alone would not do: a cat turning far
 needs as many joint cycles as a weak drift.)"""
 
 LONGEST_MOTION = 30.0
-"""s: the longest motion the method plans.
+"""s: the longest motion the method plans, in the working problem (u_max·T <= 120 rad).
 
-Measured in the working problem (see :data:`DIRECT_SPEEDS`): checked before
+Measured in the working problem (see :data:`WORKING_SPEED`): checked before
 any solve against the joints' travel at its bound and (without
 ``modulo_2pi``) the target angle at the fastest the body can turn, and
 against the basin search's 8-interval T before the finer multi-starts (at 30 s, 150 intervals
 each; a 24 s falling-cat motion takes about 7 s in all)."""
 
 def working_scale(u_max: float) -> float:
-    """c: the request's bound over the working problem's, the nearer end of :data:`DIRECT_SPEEDS`.
+    """c = u_max / :data:`WORKING_SPEED`: the request's bound over the working problem's.
 
-    1 inside the band; the working problem is (u_max / c, P0 / c), its time
-    c times the request's. For callers of :func:`transcribe` that want its
-    grids to see the problem as :func:`plan_time_optimal` does.
+    The working problem is (u_max / c, P0 / c), its time c times the
+    request's. For callers of :func:`transcribe` that want its grids to see
+    the problem as :func:`plan_time_optimal` does.
     """
-    slowest, fastest = DIRECT_SPEEDS
-    return u_max / min(fastest, max(slowest, u_max))
+    return u_max / WORKING_SPEED
 
 
 def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: float,
@@ -67,7 +69,7 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
 
     ``u_max`` above :data:`FASTEST_JOINTS`; or a target so far from the start
     that any motion to it lasts longer than :data:`LONGEST_MOTION` in the
-    working problem (``u_max / scale``, see :data:`DIRECT_SPEEDS`): the
+    working problem (``u_max / scale``, see :data:`WORKING_SPEED`): the
     joints' travel over u_max, or (without ``modulo_2pi``) the target angle
     over the fastest the body can turn, |P0| / I_min + u_max · max(|γ2| + |γ3|)
     (:func:`~somersault.dynamics.reaction_bound`, times :data:`REACTION_MARGIN`).
@@ -76,19 +78,23 @@ def _check_scale(body: Body, x0, target, u_max: float, momentum: float, scale: f
         raise InvalidInputError("u_max", u_max,
                                 f"must be <= {FASTEST_JOINTS:g} rad/s for the time-optimal method; "
                                 f"faster joints make its motions slow to find")
+    # The durations in the working problem's seconds (u_max / scale, P0 / scale).
     travel = _joint_travel(x0, target)
-    reasons = [(travel / u_max, f"its joints need >= {{duration}} to travel {travel:.3g} rad")]
+    reasons = [(travel / (u_max / scale),
+                f"its joints need >= {{duration}} to travel {travel:.3g} rad")]
     if not modulo_2pi:
         turn = abs(target[2] - x0[2])
         fastest = abs(momentum) / body.inertia_range[0] + _limbs_rate(body, u_max)
-        reasons.append((turn / fastest, f"its body needs >= {{duration}} to turn {turn:.3g} rad at "
-                                        f"<= {fastest:.4g} rad/s"))
+        working = abs(momentum / scale) / body.inertia_range[0] + _limbs_rate(body,
+                                                                             u_max / scale)
+        reasons.append((turn / working, f"its body needs >= {{duration}} to turn {turn:.3g} rad "
+                                        f"at <= {fastest:.4g} rad/s"))
     needed, why = max(reasons, key=lambda reason: reason[0])
-    if needed * scale > LONGEST_MOTION:
+    if needed > LONGEST_MOTION:
         raise InvalidInputError("target", tuple(target),
                                 f"is too far from x0 for the time-optimal method, which plans "
-                                f"motions of up to {LONGEST_MOTION:g} s: "
-                                f"{why.format(duration=_duration(needed * scale, u_max, scale))}")
+                                f"motions of up to {LONGEST_MOTION:g} s at {u_max / scale:g} "
+                                f"rad/s: {why.format(duration=_duration(needed, u_max, scale))}")
 
 
 def _joint_travel(x0, target) -> float:

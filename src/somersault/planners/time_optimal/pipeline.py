@@ -21,7 +21,8 @@ from .refinement import refine, refine_piecewise, refine_without_blips
 from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
                         structure_text)
 from .transcription import Transcription, TranscriptionError, transcribe
-from .guards import LONGEST_MOTION, _check_drift_reach, _check_scale, _duration, working_scale
+from .guards import (LONGEST_MOTION, WORKING_SPEED, _check_drift_reach, _check_scale, _duration,
+                     working_scale)
 from .pontryagin import pontryagin_check
 from .result import TimeOptimalPlan, _at_target
 
@@ -112,7 +113,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         An option out of its range; ``u_max`` above :data:`FASTEST_JOINTS`;
         a target so far that any motion to it lasts longer than
         :data:`LONGEST_MOTION` in the working problem (see
-        :data:`DIRECT_SPEEDS`): the joints' travel, or without
+        :data:`WORKING_SPEED`): the joints' travel, or without
         ``modulo_2pi`` the turn of the body at its fastest.
     OptimizationError
         No convergence (with IPOPT's status; if every run of the basin search
@@ -127,14 +128,14 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     seed = integer_option("seed", seed, 0)
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
-    # Outside DIRECT_SPEEDS the equivalent problem is solved: (u_max, P0) / scale,
+    # The equivalent problem at WORKING_SPEED is solved: (u_max, P0) / scale,
     # its time stretched by scale (γ1 is linear in P0); the answer is landed in
     # the request's units.
     scale = working_scale(u_max)
     if not modulo_2pi:  # before the range guards: a target out of reach at any duration
         _check_drift_reach(body, x0, target, u_max, momentum)
     _check_scale(body, x0, target, u_max, momentum, scale, modulo_2pi)
-    u_work, p_work = u_max / scale, momentum / scale
+    u_work, p_work = WORKING_SPEED, momentum / scale
     model = symbolic_model(body, float(momentum))
     best = None
     failures: list[TranscriptionError] = []
@@ -311,7 +312,7 @@ def _in_request_units(result, scale: float):
     """A transcription or refinement of the working problem, in the request's units.
 
     The working problem is the request's with u_max and P0 divided by
-    ``scale`` and its time stretched by ``scale`` (see :data:`DIRECT_SPEEDS`):
+    ``scale`` and its time stretched by ``scale`` (see :data:`WORKING_SPEED`):
     durations and T divide by it, rates multiply; the states are the same.
     The refinement's multipliers of the end conditions divide by it, those
     of the entry conditions by its power 1 + k (``Refined.entry_powers``, from the

@@ -158,6 +158,8 @@ def pontryagin_check(plan: Plan, terminal_multipliers=(0.0, 0.0, 0.0),
         if arc.duration <= 0.0:
             continue
         times = np.linspace(arc.t_end, arc.t_start, SAMPLES_PER_ARC)
+        if not np.all(np.diff(times) < 0.0):  # an arc of a few ulps: its ends alone
+            times = np.array([arc.t_end, arc.t_start])
         solution = solve_ivp(backwards(arc), (arc.t_end, arc.t_start), y, method="DOP853",
                              rtol=1e-10, atol=1e-12, t_eval=times)
         for t, state in zip(solution.t, solution.y.T):
