@@ -97,6 +97,10 @@ def test_a_long_motion_finds_the_best_basin_a_thorough_multi_start_finds():
                for run in (coarse, *coarse.others)]
     assert len(set(np.round(on_fine, 6))) >= 4  # distinct basins
     assert fastest.T <= min(on_fine) * (1 + 1e-7)
+    # The result names the basins it carried onto its fine grid, and refined the fastest.
+    carried = [T for _, T in fastest.basins]
+    assert len(carried) >= 2 and carried == sorted(carried)
+    assert fastest.T <= carried[0] * (1 + 1e-6)  # no slower than its grid, as the method asks
     single = module._initial_guesses(*args, **options, intervals=160)[0][0]
     assert single == "two-switch plan"
     alone = transcribe(*args, **options, intervals=160, substeps=1, guesses=1)

@@ -181,6 +181,8 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         except OptimizationError:
             pass
     first, coarse = min(on_fine, key=lambda pair: pair[0].T) if on_fine else (None, basins[0])
+    explored = tuple(sorted(((basin.guess, fine.T / scale) for fine, basin in on_fine),
+                            key=lambda pair: pair[1]))
     logger.info("time-optimal: refining the switching structure on %d intervals", fine)
     coarse_in_request_units = _in_request_units(coarse, scale)
     failures: list[str] = []
@@ -212,7 +214,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             # slower than its own transcription has the wrong structure.
             if candidate.T <= transcription.T * (1.0 + 1e-6):
                 return _certified(body, model, candidate, working_refined, u_work, p_work, scale,
-                                  start)
+                                  start, explored)
             if slower is None or candidate.T < slower[0].T:
                 slower = (candidate, working_refined)
             failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
@@ -220,7 +222,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                             f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                             f"intervals)")
     if slower is not None and slower[0].T <= slower[0].transcription.T * (1.0 + SLOWER_TOLERANCE):
-        return _certified(body, model, *slower, u_work, p_work, scale, start)
+        return _certified(body, model, *slower, u_work, p_work, scale, start, explored)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
@@ -244,15 +246,16 @@ INSERTED = 1e-4
 """s (working problem): the initial length of an inserted arc (the refinement sets it)."""
 
 
-def _certified(body, model, plan, refined, u_work, p_work, scale, start):
+def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins):
     """The plan, with arcs inserted where the Pontryagin check asks (:data:`REPAIRS`), checked.
 
-    ``refined`` is the working problem's refinement of ``plan``. The check of
+    ``refined`` is the working problem's refinement of ``plan``; ``basins``
+    the plan's :attr:`~TimeOptimalPlan.basins`. The check of
     the returned plan is its :attr:`~TimeOptimalPlan.pontryagin` (left to be
     computed when first asked for on a plan with piecewise singular rates).
     """
     if refined.singular != "law":  # piecewise rates: nothing to insert into
-        return dataclasses.replace(plan, solve_time=time.perf_counter() - start)
+        return dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
     check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
     rounds, every, inserted, status = 0, True, 0, plan.refinement_status
     while rounds < REPAIRS and not check.holds and check.sign_violations:
@@ -282,7 +285,7 @@ def _certified(body, model, plan, refined, u_work, p_work, scale, start):
             f"failed, refined: {candidate.refinement_status}"))
         plan, refined = candidate, working
         check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
-    plan = dataclasses.replace(plan, solve_time=time.perf_counter() - start)
+    plan = dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
     plan.__dict__["pontryagin"] = check  # the cached property's value
     return plan
 

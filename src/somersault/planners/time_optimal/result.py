@@ -57,13 +57,22 @@ class TimeOptimalPlan(Plan):
         The refinement's multipliers of the terminal and singular-entry
         constraints: λ(T) = ν starts the costate of the Pontryagin check.
     pontryagin : PontryaginCheck
-        The check against Pontryagin's conditions, computed on first access.
+        The check against Pontryagin's conditions: the method's own for
+        singular arcs on the law (or none), otherwise computed on first access.
     final_error : ndarray, shape (3,)
         Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
     solve_time : float
-        Seconds for transcription, refinement and the simulation check (not
-        the Pontryagin check, nor the singular arcs' dense output: both are
-        computed when first asked for).
+        Seconds for the whole method: transcriptions, refinements, the
+        simulation check and, for singular arcs on the law (or none), the
+        Pontryagin check with the arcs it asks for
+        (:data:`~somersault.planners.time_optimal.pipeline.REPAIRS`); not the
+        singular arcs' dense output, nor the check of a plan with piecewise
+        singular rates (computed when first asked for).
+    basins : tuple of (str, float)
+        The local optima of the multi-starts carried onto the fine grid: the
+        initial guess each came from and its T there (s), fastest first; the
+        fastest is the one refined. More than one only on a long motion
+        (see :data:`~somersault.planners.time_optimal.pipeline.BASIN_MARGIN`).
     trajectory : tuple
         The dense output, one piece per arc: ``(kind, arc, start, dense)``
         with ``kind`` ``"bang"`` (θ by quadrature from the state ``start``) or
@@ -83,10 +92,11 @@ class TimeOptimalPlan(Plan):
     final_error: NDArray = field(repr=False)
     solve_time: float
     trajectory: tuple = field(repr=False, compare=False)
+    basins: tuple[tuple[str, float], ...] = field(default=(), repr=False)
 
     @cached_property
     def pontryagin(self) -> PontryaginCheck:
-        """The check against Pontryagin's conditions (computed on first access, ~0.1 s)."""
+        """The check against Pontryagin's conditions (the method's, or computed when asked for)."""
         return pontryagin_check(self, self.terminal_multipliers, self.entry_multipliers)
 
     def _details(self) -> dict:
@@ -101,6 +111,7 @@ class TimeOptimalPlan(Plan):
             "optimality_certified": bool(self.pontryagin.holds), "solve_time": self.solve_time,
             "transcription": transcription(self.transcription),
             "coarse_transcription": transcription(self.coarse_transcription),
+            "basins": [{"guess": guess, "T": T} for guess, T in self.basins],
         }
 
     def _rows(self) -> list[tuple[str, str]]:
@@ -118,6 +129,9 @@ class TimeOptimalPlan(Plan):
                               else "") + ")"),
             ("solve time [s]", f"{self.solve_time:.3f}"),
         ]
+        if len(self.basins) > 1:
+            rows.insert(1, ("basins on the fine grid [s]",
+                            ", ".join(f"{T:.6f}" for _, T in self.basins)))
         for index, arc in enumerate(self.arcs):
             rows.append((f"arc {index + 1} [s]", f"{arc.t_start:.6f} .. {arc.t_end:.6f}   "
                                                f"u = ({arc.u[0]:+.3f}, {arc.u[1]:+.3f})   "
