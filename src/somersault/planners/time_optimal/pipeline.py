@@ -170,8 +170,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     if coarse.T > COARSE_INTERVAL * coarse.intervals:
         basins = _long_motion_basins(body, x0, shifted, coarse, u_work, p_work, intervals,
                                      seed)
-    # The coarse grid finds the best basin; a finer one started from it resolves
-    # short arcs (singular arcs of a few hundredths of a second) for the structure.
+    # The coarse grids find the basins; a finer grid started from each resolves
+    # short arcs (singular arcs of a few hundredths of a second) for the structure,
+    # and the fastest there is refined.
     fine = max(fine_intervals, math.ceil(basins[0].T / FINE_INTERVAL))
     on_fine = []  # (fine transcription, its basin): each basin carried onto the fine grid
     for basin in basins:
@@ -238,9 +239,9 @@ takes the wrong sign, and an arc of the other bound inserted where the
 violation is largest shortens it (to first order, by the violation times
 the arc's length). A round inserts one arc per such bang arc and joint (or,
 once that fails, at the worst place alone), refines, and is kept only if
-the motion lands and is faster; a chattering
-junction (switches accumulating at a point) asks for ever more, ever
-shorter arcs, and the limit bounds that work."""
+the motion lands and is faster. A chattering junction (switches
+accumulating at a point) asks for ever more, ever shorter arcs: the limit
+bounds that work (each round is a refinement and a check)."""
 
 INSERTED = 1e-4
 """s (working problem): the initial length of an inserted arc (the refinement sets it)."""
@@ -370,7 +371,11 @@ it ranks them wrongly: every local optimum within this margin of the
 fastest is carried onto the fine grid, where the fastest is refined."""
 
 BASINS = 6
-"""The most local optima carried onto the fine grid (the fastest first)."""
+"""The most local optima carried onto the fine grid (the fastest first).
+
+Each costs one more fine transcription, the longest step before the
+refinement; the counts on the peer benchmark's motions are in
+benchmarks/README.md."""
 
 
 def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, seed):
@@ -408,6 +413,8 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
     basins = []
     common.sort(key=lambda answer: answer.T)  # never empty: the finest grid's own answer
     for optimum in common:
+        # One local optimum reached from two starts has the same T to the solver's
+        # tolerance (BASIN_SEARCH): within 1e-7 it is kept once.
         if (optimum.T <= common[0].T * (1.0 + BASIN_MARGIN) and len(basins) < BASINS
                 and all(abs(optimum.T - kept.T) > 1e-7 * kept.T for kept in basins)):
             basins.append(optimum)
