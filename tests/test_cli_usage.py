@@ -167,9 +167,8 @@ J2 = 0.34460040668013
 def test_a_time_optimal_answer_that_pontryagin_does_not_certify_says_so(tmp_path, capsys):
     """A motion whose switches accumulate (benchmarks/bench_time_optimal_peer.py, 1.1 turns).
 
-    The arcs inserted where the sign condition fails shorten it, each less
-    than the last; after them the condition still fails by about 1e-4
-    (tolerance 1e-5): it lands, uncertified.
+    Its sign condition fails by about 1e-3 (tolerance 1e-5): it lands,
+    uncertified.
     """
     body = tmp_path / "body.toml"
     body.write_text(UNCERTIFIED_BODY)

@@ -1028,7 +1028,7 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     """
     import casadi
 
-    from somersault.planners.time_optimal import pipeline, refinement
+    from somersault.planners.time_optimal import refinement
 
     body, x0, target, u_max, momentum = FLAT_VALLEY
     starts, peaks = [], []
@@ -1047,7 +1047,6 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
                                      "stats": staticmethod(solver.stats)})()
 
     monkeypatch.setattr(casadi, "nlpsol", recording)
-    monkeypatch.setattr(pipeline, "REPAIRS", 0)  # only the refinement of the grid's structure
     monkeypatch.setattr(refinement, "_within", lambda rates, u_max: peaks.append(
         float(np.max(np.abs(rates))) / u_max) or (within(rates, u_max) and len(peaks) != 2))
     fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")

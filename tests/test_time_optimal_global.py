@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from somersault import Body, plan, simulate
+from somersault import Body, InvalidInputError, plan, simulate
 from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import PontryaginCheck, transcribe
 
@@ -28,12 +28,9 @@ def _plan(case, **options):
                 momentum=case["momentum"], method="time-optimal", **options)
 
 
-def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails(monkeypatch):
-    from somersault.planners.time_optimal import pipeline
-
-    repaired = _plan(SHORT_ARC)
-    monkeypatch.setattr(pipeline, "REPAIRS", 0)
-    as_read = _plan(SHORT_ARC)
+def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails():
+    repaired = _plan(SHORT_ARC, repairs=3)
+    as_read = _plan(SHORT_ARC)  # no repairs (the default)
     check = as_read.pontryagin
     # The structure read off the grid: every condition holds but the sign condition,
     # broken on a bang arc where a short arc of the other bound belongs.
@@ -53,6 +50,13 @@ def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails(monke
     error = simulate(SHORT_ARC["body"], SHORT_ARC["x0"], repaired,
                      momentum=SHORT_ARC["momentum"]).final_error
     assert np.max(np.abs(error)) <= 1e-8
+
+
+@pytest.mark.parametrize("repairs", [-1, 21, 1.5, "3", True])
+def test_bad_repairs_are_refused_naming_the_field(repairs):
+    with pytest.raises(InvalidInputError) as info:
+        _plan(SHORT_ARC, repairs=repairs)
+    assert info.value.field == "repairs"
 
 
 def test_the_failures_of_a_check_name_each_condition_and_its_measure():

@@ -85,7 +85,8 @@ def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
 def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                       target: tuple[float, float, float], *, u_max: float, momentum: float,
                       modulo_2pi: bool = False, intervals: int = 8,
-                      fine_intervals: int = 120, seed: int = 0) -> TimeOptimalPlan:
+                      fine_intervals: int = 120, seed: int = 0,
+                      repairs: int = 0) -> TimeOptimalPlan:
     """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
 
     Parameters
@@ -103,6 +104,23 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         longer than 120 × :data:`FINE_INTERVAL`; 4 to 5000).
     seed : int
         Seed of its random initial guesses, >= 0.
+    repairs : int
+        Rounds of arcs inserted where the Pontryagin check finds the sign
+        condition broken (default 0; 0 to 20). Structure detection reads
+        the arcs off a grid and misses those shorter than about an interval
+        (a joint switching away and back inside one): the refined motion
+        then has bang arcs on which a joint's switching function takes the
+        wrong sign (:attr:`PontryaginCheck.sign_violations`), and an arc of
+        the other bound inserted there shortens it (to first order, by the
+        violation times the arc's length). A round inserts one arc per such
+        bang arc and joint (or, once that fails, at the worst place alone),
+        refines, and is kept only if the motion lands and is faster. Each
+        round costs a refinement and a check, and a chattering junction
+        (switches accumulating at a point) asks for ever more, ever shorter
+        arcs: on the 30 cases of the peer benchmark, three rounds inserted
+        arcs on 11 and certified one of them, and on the 21 of
+        ``bench_time_optimal.py`` they made 3 somersaults at P0 −160 take
+        14.0 s instead of 3.0 s (benchmarks/README.md).
 
     Raises
     ------
@@ -126,6 +144,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     intervals = integer_option("intervals", intervals, 4, 2000)
     fine_intervals = integer_option("fine_intervals", fine_intervals, 4, 5000)
     seed = integer_option("seed", seed, 0)
+    repairs = integer_option("repairs", repairs, 0, 20)
     if tuple(x0) == tuple(target):
         return _at_target(body, x0, momentum, u_max)
     # The equivalent problem at WORKING_SPEED is solved: (u_max, P0) / scale,
@@ -215,7 +234,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             # slower than its own transcription has the wrong structure.
             if candidate.T <= transcription.T * (1.0 + 1e-6):
                 return _certified(body, model, candidate, working_refined, u_work, p_work, scale,
-                                  start, explored)
+                                  start, explored, repairs)
             if slower is None or candidate.T < slower[0].T:
                 slower = (candidate, working_refined)
             failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
@@ -223,43 +242,31 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                             f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                             f"intervals)")
     if slower is not None and slower[0].T <= slower[0].transcription.T * (1.0 + SLOWER_TOLERANCE):
-        return _certified(body, model, *slower, u_work, p_work, scale, start, explored)
+        return _certified(body, model, *slower, u_work, p_work, scale, start, explored,
+                          repairs)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
 
 
-REPAIRS = 3
-"""Rounds of arcs inserted where the Pontryagin check finds the sign condition broken.
-
-Structure detection reads the arcs off a grid and misses those shorter
-than about an interval (a joint switching away and back inside one): the
-refined motion then has bang arcs on which a joint's switching function
-takes the wrong sign, and an arc of the other bound inserted where the
-violation is largest shortens it (to first order, by the violation times
-the arc's length). A round inserts one arc per such bang arc and joint (or,
-once that fails, at the worst place alone), refines, and is kept only if
-the motion lands and is faster. A chattering junction (switches
-accumulating at a point) asks for ever more, ever shorter arcs: the limit
-bounds that work (each round is a refinement and a check)."""
-
 INSERTED = 1e-4
 """s (working problem): the initial length of an inserted arc (the refinement sets it)."""
 
 
-def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins):
-    """The plan, with arcs inserted where the Pontryagin check asks (:data:`REPAIRS`), checked.
+def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins, repairs):
+    """The plan, with arcs inserted where the Pontryagin check asks (``repairs`` rounds).
 
     ``refined`` is the working problem's refinement of ``plan``; ``basins``
-    the plan's :attr:`~TimeOptimalPlan.basins`. The check of
-    the returned plan is its :attr:`~TimeOptimalPlan.pontryagin` (left to be
-    computed when first asked for on a plan with piecewise singular rates).
+    the plan's :attr:`~TimeOptimalPlan.basins`. With repairs, the check of
+    the returned plan is its :attr:`~TimeOptimalPlan.pontryagin`; without
+    (or on a plan with piecewise singular rates, where there is nothing to
+    insert into) it is computed when first asked for.
     """
-    if refined.singular != "law":  # piecewise rates: nothing to insert into
+    if not repairs or refined.singular != "law":
         return dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
     check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
     rounds, every, inserted, status = 0, True, 0, plan.refinement_status
-    while rounds < REPAIRS and not check.holds and check.sign_violations:
+    while rounds < repairs and not check.holds and check.sign_violations:
         rounds += 1
         places = check.sign_violations if every else check.sign_violations[:1]
         structure = _inserted(refined, [(t * scale, joint) for t, joint, _ in places])

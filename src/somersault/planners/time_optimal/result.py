@@ -57,17 +57,15 @@ class TimeOptimalPlan(Plan):
         The refinement's multipliers of the terminal and singular-entry
         constraints: λ(T) = ν starts the costate of the Pontryagin check.
     pontryagin : PontryaginCheck
-        The check against Pontryagin's conditions: the method's own for
-        singular arcs on the law (or none), otherwise computed on first access.
+        The check against Pontryagin's conditions: computed on first access,
+        or the method's own where it was asked for ``repairs``.
     final_error : ndarray, shape (3,)
         Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
     solve_time : float
-        Seconds for the whole method: transcriptions, refinements, the
-        simulation check and, for singular arcs on the law (or none), the
-        Pontryagin check with the arcs it asks for
-        (:data:`~somersault.planners.time_optimal.pipeline.REPAIRS`); not the
-        singular arcs' dense output, nor the check of a plan with piecewise
-        singular rates (computed when first asked for).
+        Seconds for transcriptions, refinements and the simulation check
+        (and, with ``repairs``, the Pontryagin checks and the arcs they ask
+        for); not the singular arcs' dense output, nor a Pontryagin check
+        computed when first asked for.
     basins : tuple of (str, float)
         The local optima of the multi-starts carried onto the fine grid: the
         initial guess each came from and its T there (s), fastest first; the
@@ -96,7 +94,7 @@ class TimeOptimalPlan(Plan):
 
     @cached_property
     def pontryagin(self) -> PontryaginCheck:
-        """The check against Pontryagin's conditions (the method's, or computed when asked for)."""
+        """The check against Pontryagin's conditions (computed on first access, ~0.1 s)."""
         return pontryagin_check(self, self.terminal_multipliers, self.entry_multipliers)
 
     def _details(self) -> dict:
