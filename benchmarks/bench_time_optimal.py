@@ -7,8 +7,7 @@ momenta of both signs and speed bounds):
 * the method's solve time (``somersault.plan(..., method="time-optimal")``: a multi-start
   transcription on 8 intervals (two RK4 steps each, fatrop), a warm-started one on >= 120
   (one RK4 step each, IPOPT with stage-wise derivatives), the exact refinement and the
-  simulation check, and for singular arcs on the law the Pontryagin check with the arcs
-  it asks for);
+  simulation check; the Pontryagin check, computed when first asked for, is not included);
   the basin search's NLP serves every body and is built once per process, by a first call
   before the table (the paper's dive with a body 10 % heavier, timed and printed on its
   own: it also loads the solvers, which the table's first case would otherwise pay for
