@@ -258,12 +258,14 @@ def test_a_ctrl_c_a_library_swallowed_still_ends_the_command_with_status_130():
     landing there would be lost and the command would finish with status 0): the command that
     received SIGINT reports it all the same."""
     code = textwrap.dedent("""
-        import os, signal, sys
+        import signal, sys
         from somersault.cli import commands, main
         make_plan = commands._make_plan
         def swallowing(args):
             try:
-                os.kill(os.getpid(), signal.SIGINT)  # a real Ctrl-C, its handler runs here
+                # A real SIGINT, raised in this thread (a signal sent to the process may
+                # be taken by another thread, whose turn can come after the loop).
+                signal.raise_signal(signal.SIGINT)
                 for _ in range(10**6):
                     pass
             except KeyboardInterrupt:
