@@ -258,14 +258,15 @@ def test_a_ctrl_c_a_library_swallowed_still_ends_the_command_with_status_130():
     landing there would be lost and the command would finish with status 0): the command that
     received SIGINT reports it all the same."""
     code = textwrap.dedent("""
-        import signal, sys
+        import os, signal, sys
         from somersault.cli import commands, main
+        # Ctrl-C as in a terminal: a test run started as a background job inherits
+        # SIGINT ignored, and Python then installs no handler of its own.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         make_plan = commands._make_plan
         def swallowing(args):
             try:
-                # A real SIGINT, raised in this thread (a signal sent to the process may
-                # be taken by another thread, whose turn can come after the loop).
-                signal.raise_signal(signal.SIGINT)
+                os.kill(os.getpid(), signal.SIGINT)  # a real Ctrl-C, its handler runs here
                 for _ in range(10**6):
                     pass
             except KeyboardInterrupt:

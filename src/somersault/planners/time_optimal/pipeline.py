@@ -111,8 +111,8 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         (a joint switching away and back inside one): the refined motion
         then has bang arcs on which a joint's switching function takes the
         wrong sign (:attr:`PontryaginCheck.sign_violations`), and an arc of
-        the other bound inserted there shortens it (to first order, by the
-        violation times the arc's length). A round inserts one arc per such
+        the other bound inserted there shortens it (to first order, by
+        2·u_max·|σ_j| times the arc's length). A round inserts one arc per such
         bang arc and joint (or, once that fails, at the worst place alone),
         refines, and is kept only if the motion lands and is faster. Each
         round costs a refinement and a check, and a chattering junction

@@ -76,6 +76,19 @@ class PontryaginCheck:
         is from its limit, at the samples (0 within
         :data:`~somersault.body.JOINT_LIMIT_TOLERANCE`; 0 for a body
         without ranges).
+    sign_violations : tuple of (float, int, float)
+        Where the sign condition fails: per bang arc and joint whose σ_j
+        takes the wrong sign beyond ``tolerance``, (t in s, joint 0 or 1,
+        violation) at its worst sample, worst first. An arc of the joint's
+        other bound inserted there shortens the motion, to first order by
+        2·u_max·|σ_j| (with λ0 = 1) times its length: the time-optimal
+        method's ``repairs``.
+    failures : dict of str to float
+        The conditions that fail, each with its measure (a property; empty
+        where the check holds).
+    entry_multipliers : tuple of float
+        The refinement's multipliers of the entry conditions g(ψ) = 0 of its
+        singular arcs.
     scale : float
     tolerance : float
         The tolerance the conditions are held to.
