@@ -220,15 +220,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             refined = _in_request_units(working_refined, scale)
             candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
                                        turns, transcription, coarse_in_request_units)
-            if not error <= SIMULATION_TOLERANCE:
-                failures.append(f"the refined motion ({refined.singular} on singular arcs) "
-                                f"fails the simulation check: final error {error:.3e} rad > "
-                                f"{SIMULATION_TOLERANCE:.0e} (IPOPT status {refined.status!r})")
-                continue
-            excess = candidate.joint_excursion()[0]
-            if excess > JOINT_LIMIT_TOLERANCE:
-                failures.append(f"the refined motion ({refined.singular} on singular arcs) "
-                                f"leaves a joint range by {excess:.3g} rad")
+            rejected = _rejection(candidate, error, refined)
+            if rejected is not None:
+                failures.append(rejected)
                 continue
             # A grid can only be slower than the exact answer: a refinement
             # slower than its own transcription has the wrong structure.
@@ -276,8 +270,7 @@ def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins,
             candidate, error = _landed(body, model, _in_request_units(working, scale),
                                        plan.x0, plan.target, plan.u_max, plan.momentum,
                                        plan.turns, plan.transcription, plan.coarse_transcription)
-            better = (error <= SIMULATION_TOLERANCE and candidate.T < plan.T
-                      and candidate.joint_excursion()[0] <= JOINT_LIMIT_TOLERANCE)
+            better = candidate.T < plan.T and _rejection(candidate, error, working) is None
         except OptimizationError:
             better = False
         if not better:
@@ -296,6 +289,19 @@ def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins,
     plan = dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
     plan.__dict__["pontryagin"] = check  # the cached property's value
     return plan
+
+
+def _rejection(candidate, error: float, refined) -> str | None:
+    """Why a landed refinement cannot be returned (its simulation or its ranges), or None."""
+    if not error <= SIMULATION_TOLERANCE:
+        return (f"the refined motion ({refined.singular} on singular arcs) fails the "
+                f"simulation check: final error {error:.3e} rad > {SIMULATION_TOLERANCE:.0e} "
+                f"(IPOPT status {refined.status!r})")
+    excess = candidate.joint_excursion()[0]
+    if excess > JOINT_LIMIT_TOLERANCE:
+        return (f"the refined motion ({refined.singular} on singular arcs) leaves a joint "
+                f"range by {excess:.3g} rad")
+    return None
 
 
 def _inserted(refined, places):
