@@ -269,11 +269,6 @@ def test_a_reader_that_leaves_early_gets_no_error_line():
 
 
 @pytest.mark.parametrize("request_, message", [
-    # The falling cat at 4 rad/s: IPOPT meets a NaN in the singular-arc law's
-    # refinement at an iterate (status Invalid_Number_Detected, handled: the
-    # piecewise refinement lands).
-    (["--momentum", "0", "--u-max", "4", "--x0", "0", "0", "0", "--target", "0", "0", "0.5"],
-     "NaN detected"),
     # Two bang arcs out and back (a turn added to θ = −1): the joints' two end
     # conditions are one, and CasADi counts more equalities than variables.
     (["--momentum", "70", "--u-max", "1", "--x0", "0", "0", "0", "--target", "0", "0", "-1",
@@ -291,3 +286,17 @@ def test_casadis_messages_go_to_the_log_not_to_stderr(capfd, caplog, request_, m
     lines = captured.err.splitlines()
     assert lines and all(line.startswith("somersault: time-optimal: ") for line in lines)
     assert any(message in record.getMessage() for record in caplog.records)
+
+
+def test_casadis_nan_warnings_go_to_the_log_not_to_stderr(capfd, caplog):
+    # The falling cat at 4 rad/s from a 24-interval basin search: IPOPT meets a NaN
+    # in the singular-arc law's refinement at an iterate (status
+    # Invalid_Number_Detected, handled: the piecewise refinement lands).
+    from somersault import Body, plan
+
+    with caplog.at_level("DEBUG", logger="somersault.time_optimal"):
+        fastest = plan(Body.nam2003(), (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0,
+                       momentum=0.0, method="time-optimal", intervals=24)
+    assert capfd.readouterr().err == ""
+    assert any("NaN detected" in record.getMessage() for record in caplog.records)
+    assert max(map(abs, fastest.final_error)) <= 1e-7

@@ -2,8 +2,9 @@
 
 A grid misses arcs shorter than its intervals, and on a long motion of many
 joint cycles a coarse grid ranks close basins wrongly: the method inserts
-arcs where the Pontryagin check finds the sign condition broken, and
-carries every close local optimum of its multi-starts onto the fine grid.
+arcs where the Pontryagin check finds the sign condition broken, starts
+finer multi-starts from random bang-bang inputs, and carries every close
+local optimum of its multi-starts onto the fine grid.
 """
 
 from __future__ import annotations
@@ -111,6 +112,53 @@ def test_a_long_motion_finds_the_best_basin_a_thorough_multi_start_finds():
     assert alone.T > fastest.T * (1 + 1e-4)
     error = simulate(case["body"], case["x0"], fastest, momentum=case["momentum"]).final_error
     assert np.max(np.abs(error)) <= 1e-8
+
+
+# Another, rounded: 1.8 somersault-equivalents in 4.7 s against the drift (P0 -26.8),
+# a motion of a dozen joint cycles.
+CYCLES = dict(
+    body=Body(M=58.43, m1=8.669, m2=8.859, l1=0.685, l2=0.9317, r=0.1702, J=1.536, J2=0.1522),
+    x0=(-0.8165, -0.3877, 2.3225), target=(0.6609, 0.5315, -8.9205), u_max=2.5, momentum=-26.8)
+
+
+def test_a_motion_of_many_joint_cycles_is_no_slower_than_a_multi_start_with_bang_bang_starts():
+    """Each of 19 starts of a 24-interval multi-start (the standard seven and twelve random
+    bang-bang inputs) carried onto 150 intervals, against the method.
+
+    Each carried answer is a motion of the exact problem, so the method's T
+    must be at most the fastest of them; and its basins name the starts they
+    came from.
+    """
+    case = CYCLES
+    args = (case["body"], case["x0"], case["target"])
+    options = dict(u_max=case["u_max"], momentum=case["momentum"])
+    fastest = _plan(case)
+    coarse = transcribe(*args, **options, intervals=24, bang_starts=12, tolerance=1e-6)
+    assert [name for name, _, _ in coarse.runs][7:] == [f"bang-bang {i}" for i in range(12)]
+    on_fine = [transcribe(*args, **options, intervals=150, substeps=1, warm_start=run).T
+               for run in (coarse, *coarse.others)]
+    assert fastest.T <= min(on_fine) * (1 + 1e-7)
+    assert len(fastest.basins) >= 2 and all(isinstance(name, str) for name, _ in fastest.basins)
+    error = simulate(case["body"], case["x0"], fastest, momentum=case["momentum"]).final_error
+    assert np.max(np.abs(error)) <= 1e-8
+
+
+def test_random_bang_bang_starts_switch_at_the_bounds_a_seeded_number_of_times():
+    from somersault.planners.time_optimal.transcription import _bang_guesses
+
+    guesses = _bang_guesses((0.0, 0.0, 0.0), (1.0, -1.0, 6.0), 4.0, 2.0, 64, 30, seed=3)
+    assert len(guesses) == 30
+    counts = []
+    for name, U, X, T in guesses:
+        assert U.shape == (2, 64) and X.shape == (3, 65) and 0.95 * 2.0 <= T <= 1.05 * 2.0
+        assert set(np.abs(U).ravel()) == {4.0}
+        counts += [int(np.count_nonzero(np.diff(np.sign(row)))) for row in U]
+    # Up to one switch per radian of travel (4 rad/s for 2 s), some merged on the grid.
+    assert max(counts) <= 8 and len(set(counts)) >= 5
+    again = _bang_guesses((0.0, 0.0, 0.0), (1.0, -1.0, 6.0), 4.0, 2.0, 64, 30, seed=3)
+    assert all(np.array_equal(a[1], b[1]) for a, b in zip(guesses, again))
+    other = _bang_guesses((0.0, 0.0, 0.0), (1.0, -1.0, 6.0), 4.0, 2.0, 64, 30, seed=4)
+    assert not all(np.array_equal(a[1], b[1]) for a, b in zip(guesses, other))
 
 
 @pytest.mark.parametrize("c", [2.5, 0.4])

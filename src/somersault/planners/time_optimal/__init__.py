@@ -24,10 +24,13 @@ The method, in three steps:
    stage by stage. A coarse grid (8 intervals, two RK4 steps each) from
    several initial guesses (the two-switch plan where it exists, the four
    two-arc sign patterns, seeded random inputs), solved by fatrop (IPOPT
-   again for any run it does not solve), picks the basin; the best
-   converged solution warm-starts a fine grid (intervals of at most 0.02 s,
-   one RK4 step each), solved by IPOPT with exact derivatives assembled
-   interval by interval.
+   again for any run it does not solve), picks the basin; on a motion too
+   long for its intervals, multi-starts on finer grids, from random
+   bang-bang inputs too, rank the close local optima
+   (:func:`~.pipeline._long_motion_basins`). The best converged solutions
+   warm-start a fine grid (intervals of at most 0.02 s, one RK4 step
+   each), solved by IPOPT with exact derivatives assembled interval by
+   interval, and the fastest there is refined.
 2. **Structure** (:func:`detect_structure`): per joint, runs of ``+u_m``,
    ``−u_m`` and interior values; a run of interior values longer than three
    intervals is a singular arc, a shorter one a switch inside its interval

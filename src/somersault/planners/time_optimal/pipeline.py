@@ -94,10 +94,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     intervals : int
         Intervals of the coarse multi-start transcription that picks the best
         local optimum (default 8; 4 to 2000). A motion longer than
-        ``intervals`` × :data:`COARSE_INTERVAL` gets up to two more
-        multi-starts, on three times as many intervals and on intervals of at
-        most :data:`COARSE_INTERVAL` (at most 2000), and the fastest answer on
-        the finest of these grids is kept.
+        ``intervals`` × :data:`COARSE_INTERVAL` gets further multi-starts on
+        finer grids (:func:`_long_motion_basins`), and up to :data:`BASINS`
+        of their close local optima are carried onto the fine grid.
     fine_intervals : int
         Intervals of the transcription, warm-started from the coarse one,
         whose switching structure is refined (default 120, more for motions
@@ -376,62 +375,89 @@ def _basin_failure(failures, u_max: float, momentum: float, modulo_2pi: bool,
 
 
 BASIN_MARGIN = 1e-2
-"""Relative: the local optima of the long-motion multi-starts carried onto the fine grid.
+"""Relative: the local optima of a long-motion multi-start carried on to the next grid.
 
 On a motion of many joint cycles the basins lie close together (within a
 few tenths of a percent of T) and a coarse grid's error is of that size, so
-it ranks them wrongly: every local optimum within this margin of the
-fastest is carried onto the fine grid, where the fastest is refined."""
+it ranks them wrongly: every local optimum within this margin of its grid's
+fastest goes on to the finer grid."""
 
-BASINS = 6
+BASINS = 4
 """The most local optima carried onto the fine grid (the fastest first).
 
 Each costs one more fine transcription, the longest step before the
-refinement; the counts on the peer benchmark's motions are in
-benchmarks/README.md."""
+refinement (0.3 to 1.5 s on the peer benchmark's long motions)."""
+
+BANG_STARTS = 12
+"""Seeded random bang-bang starts added to each long-motion multi-start.
+
+The basins of a long motion differ in the number and phase of its joint
+cycles, which the standard starts (two arcs, the two-switch plan, random
+rates per interval) do not vary: they settle into the nearest basins of few
+cycles (``transcription._bang_guesses``)."""
+
+MEDIUM_INTERVAL = 0.1
+"""s (working problem): the longest interval of the last long-motion multi-start.
+
+Its grid (at least 64 intervals, one RK4 step each: fatrop's shared NLP up
+to there) shows a joint cycle of 1.6 rad in four intervals at least, which
+the coarser grids blur, and ranks their optima closer to the fine grid's
+order."""
 
 
 def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, seed):
     """The basins of a motion too long for its few coarse intervals to tell apart.
 
-    The multi-start runs again on three times as many intervals and on
-    intervals of at most :data:`COARSE_INTERVAL` (each at most 2000). Every
-    converged local optimum within :data:`BASIN_MARGIN` of its grid's fastest
-    is carried onto the finest of the grids (warm-started; a coarser grid's
-    T is the more inflated); those that stay distinct and within the margin
-    there, at most :data:`BASINS`, are returned, fastest first.
+    Three multi-starts, each grid finer than the last:
+
+    1. on three times as many intervals and on intervals of at most
+       :data:`COARSE_INTERVAL` (each at most 2000), from the standard starts
+       and :data:`BANG_STARTS` random bang-bang inputs;
+    2. on intervals of at most :data:`MEDIUM_INTERVAL` (at least 64, at most
+       2000), from every distinct local optimum of these grids and of the
+       basin search (``coarse`` and its ``others``) within
+       :data:`BASIN_MARGIN` of its grid's fastest, and :data:`BANG_STARTS`
+       more random bang-bang inputs.
+
+    The last grid's distinct local optima within :data:`BASIN_MARGIN` of its
+    fastest, at most :data:`BASINS`, are returned, fastest first (just
+    ``coarse`` if that grid converges from no start).
     """
     answers = [coarse]
     grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
     for finer in sorted(n for n in grids if n > intervals):
         try:
             answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                      intervals=finer, seed=seed, **BASIN_SEARCH))
+                                      intervals=finer, seed=seed, bang_starts=BANG_STARTS,
+                                      **BASIN_SEARCH))
         except OptimizationError:
             pass  # the other grids' answers remain
-    finest = max(answer.intervals for answer in answers)
-    common = []
-    for answer in answers:
-        for optimum in (answer, *answer.others):
-            if optimum.T > answer.T * (1.0 + BASIN_MARGIN):
-                continue
-            if optimum.intervals == finest:
-                common.append(optimum)
-                continue
-            try:
-                common.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                         intervals=finest, warm_start=optimum, **BASIN_SEARCH))
-            except OptimizationError:
-                pass  # that basin does not carry over
-    basins = []
-    common.sort(key=lambda answer: answer.T)  # never empty: the finest grid's own answer
-    for optimum in common:
-        # One local optimum reached from two starts has the same T to the solver's
-        # tolerance (BASIN_SEARCH): within 1e-7 it is kept once.
-        if (optimum.T <= common[0].T * (1.0 + BASIN_MARGIN) and len(basins) < BASINS
-                and all(abs(optimum.T - kept.T) > 1e-7 * kept.T for kept in basins)):
-            basins.append(optimum)
-    return basins
+    starts = _distinct([optimum for answer in answers for optimum in (answer, *answer.others)
+                        if optimum.T <= answer.T * (1.0 + BASIN_MARGIN)])
+    medium = min(2000, max(64, math.ceil(coarse.T / MEDIUM_INTERVAL)))
+    try:
+        last = transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=medium,
+                          substeps=1, seed=seed, warm_start=tuple(starts),
+                          bang_starts=BANG_STARTS, tolerance=BASIN_SEARCH["tolerance"])
+    except OptimizationError:
+        return [coarse]
+    optima = [optimum for optimum in (last, *last.others)
+              if optimum.T <= last.T * (1.0 + BASIN_MARGIN)]
+    return _distinct(optima)[:BASINS]
+
+
+def _distinct(optima):
+    """The optima sorted by T, each local optimum of a grid once.
+
+    One local optimum reached from two starts has the same T to the solver's
+    tolerance (:data:`BASIN_SEARCH`): within 1e-7 on one grid, it is kept once.
+    """
+    kept = []
+    for optimum in sorted(optima, key=lambda answer: answer.T):
+        if all(abs(optimum.T - other.T) > 1e-7 * other.T or optimum.intervals != other.intervals
+               for other in kept):
+            kept.append(optimum)
+    return kept
 
 
 def _landed(body, model, refined, x0, target, u_max, momentum, turns, transcription, coarse):

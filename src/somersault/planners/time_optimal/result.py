@@ -70,7 +70,7 @@ class TimeOptimalPlan(Plan):
         The local optima of the multi-starts carried onto the fine grid: the
         initial guess each came from and its T there (s), fastest first; the
         fastest is the one refined. More than one only on a long motion
-        (see :data:`~somersault.planners.time_optimal.pipeline.BASIN_MARGIN`).
+        (see :func:`~somersault.planners.time_optimal.pipeline._long_motion_basins`).
     trajectory : tuple
         The dense output, one piece per arc: ``(kind, arc, start, dense)``
         with ``kind`` ``"bang"`` (θ by quadrature from the state ``start``) or

@@ -17,6 +17,7 @@ build.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -297,6 +298,31 @@ def _initial_guesses(body: Body, x0, target, u_max: float, momentum: float, inte
     return guesses
 
 
+def _bang_guesses(x0, target, u_max: float, T: float, intervals: int, count: int,
+                  seed: int):
+    """``count`` seeded random bang-bang starts (name, U (2, N), X (3, N+1), T).
+
+    Each joint starts at a random bound and switches at n instants drawn
+    uniformly over the motion, n from 1 to one per radian of its travel at
+    the bound (u_max·T): the joint cycles of a long motion, in every number
+    and phase, which starts of two arcs or of random rates per interval do
+    not have (these settle into the nearest basin of few cycles).
+    """
+    x0, target = np.asarray(x0, float), np.asarray(target, float)
+    line = np.linspace(x0, target, intervals + 1).T
+    middle = (np.arange(intervals) + 0.5) / intervals
+    most = max(1, math.ceil(u_max * T))
+    rng = np.random.default_rng([seed, intervals])
+    guesses = []
+    for index in range(count):
+        U = np.empty((2, intervals))
+        for joint in (0, 1):
+            switches = np.sort(rng.uniform(0.0, 1.0, rng.integers(1, most + 1)))
+            U[joint] = rng.choice((-u_max, u_max)) * (-1.0) ** np.searchsorted(switches, middle)
+        guesses.append((f"bang-bang {index}", U, line, T * rng.uniform(0.95, 1.05)))
+    return guesses
+
+
 def _resampled(transcription: Transcription, intervals: int):
     """A transcription's answer on a finer grid, as an initial guess (name, U, X, T)."""
     coarse = transcription.intervals
@@ -336,20 +362,25 @@ def _best_run(candidates, run, intervals: int) -> Transcription:
 
 
 def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
-                guesses: int | None, seed: int, warm_start: Transcription | None):
+                guesses: int | None, seed: int, warm_start, bang_starts: int):
     """The (name, U, X, T) starts of :func:`transcribe`."""
+    if isinstance(warm_start, Transcription):
+        warm_start = (warm_start,)
     if warm_start is not None:
-        candidates = [_resampled(warm_start, intervals)]
+        candidates = [_resampled(start, intervals) for start in warm_start]
     else:
         candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
+    if bang_starts:
+        T = warm_start[0].T if warm_start else candidates[0][3]
+        candidates += _bang_guesses(x0, target, u_max, T, intervals, bang_starts, seed)
     return candidates if guesses is None else candidates[:guesses]
 
 
 @serialized
 def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
                substeps: int = 2, guesses: int | None = None, seed: int = 0,
-               warm_start: Transcription | None = None,
-               tolerance: float = 1e-9) -> Transcription:
+               warm_start: Transcription | tuple[Transcription, ...] | None = None,
+               bang_starts: int = 0, tolerance: float = 1e-9) -> Transcription:
     """Minimum-time direct transcription from several initial guesses (CasADi; fatrop, IPOPT).
 
     fatrop on grids of up to :data:`SHARED_STEPS` RK4 steps, IPOPT with
@@ -366,8 +397,12 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         Use only the first ``guesses`` initial guesses (default: all, up to 7).
     seed : int
         Seed of the random guesses.
-    warm_start : Transcription, optional
-        Start from this (coarser) answer alone instead of the initial guesses.
+    warm_start : Transcription or tuple of Transcription, optional
+        Start from these (coarser) answers, resampled, instead of the initial
+        guesses.
+    bang_starts : int
+        Also start from this many seeded random bang-bang inputs
+        (:func:`_bang_guesses`; T that of the first warm start or guess).
     tolerance : float
         The solver's convergence tolerance.
 
@@ -379,7 +414,7 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     intervals, substeps = int(intervals), int(substeps)
     q = np.array(momentum_map_coefficients(body, momentum))
     candidates = _candidates(body, x0, target, u_max, momentum, intervals, guesses, seed,
-                             warm_start)
+                             warm_start, int(bang_starts))
     ends = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
     ranges = body.joint_ranges
     bounds = _bounds(intervals, float(u_max), ranges)
