@@ -417,7 +417,9 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
        2000), from every distinct local optimum of these grids and of the
        basin search (``coarse`` and its ``others``) within
        :data:`BASIN_MARGIN` of its grid's fastest, and :data:`BANG_STARTS`
-       more random bang-bang inputs.
+       more random bang-bang inputs. If the finest grid of step 1 already has
+       intervals that short, the other grids' optima are carried onto it
+       instead, with no more starts.
 
     The last grid's distinct local optima within :data:`BASIN_MARGIN` of its
     fastest, at most :data:`BASINS`, are returned, fastest first (just
@@ -434,16 +436,29 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
             pass  # the other grids' answers remain
     starts = _distinct([optimum for answer in answers for optimum in (answer, *answer.others)
                         if optimum.T <= answer.T * (1.0 + BASIN_MARGIN)])
-    medium = min(2000, max(64, math.ceil(coarse.T / MEDIUM_INTERVAL)))
-    try:
-        last = transcribe(body, x0, target, u_max=u_max, momentum=momentum, intervals=medium,
-                          substeps=1, seed=seed, warm_start=tuple(starts),
-                          bang_starts=BANG_STARTS, tolerance=BASIN_SEARCH["tolerance"])
-    except OptimizationError:
+    finest = max(answers, key=lambda answer: answer.intervals)
+    if coarse.T <= finest.intervals * MEDIUM_INTERVAL:
+        # A grid of intervals this short already ran from every start: the other
+        # grids' optima are carried onto it, with no more starts.
+        grid = dict(intervals=finest.intervals, **BASIN_SEARCH)
+        starts = [start for start in starts if start.intervals != finest.intervals]
+        optima = [finest, *finest.others]
+    else:
+        grid = dict(intervals=min(2000, max(64, math.ceil(coarse.T / MEDIUM_INTERVAL))),
+                    substeps=1, tolerance=BASIN_SEARCH["tolerance"], bang_starts=BANG_STARTS)
+        optima = []
+    if starts or not optima:
+        try:
+            last = transcribe(body, x0, target, u_max=u_max, momentum=momentum, seed=seed,
+                              warm_start=tuple(starts) or None, **grid)
+            optima += [last, *last.others]
+        except OptimizationError:
+            pass  # the finest grid's own optima remain, or the basin search's
+    if not optima:
         return [coarse]
-    optima = [optimum for optimum in (last, *last.others)
-              if optimum.T <= last.T * (1.0 + BASIN_MARGIN)]
-    return _distinct(optima)[:BASINS]
+    fastest = min(optimum.T for optimum in optima)
+    return _distinct([optimum for optimum in optima
+                      if optimum.T <= fastest * (1.0 + BASIN_MARGIN)])[:BASINS]
 
 
 def _distinct(optima):
