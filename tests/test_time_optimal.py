@@ -1267,3 +1267,21 @@ def test_an_interrupt_during_a_solve_is_passed_on_not_lost():
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def test_the_benchmarks_textbook_transcription_agrees_with_the_method_s(nam2003):
+    """benchmarks/standard_nlp.py (the reference of bench_time_optimal.py) builds on the
+    transcription's internals: same starts, same grid, so the same T to the solvers'
+    tolerance."""
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        from standard_nlp import transcribe_standard
+    finally:
+        sys.path.pop(0)
+    options = dict(u_max=4.0, momentum=70.0, intervals=24, substeps=1, tolerance=1e-10)
+    standard = transcribe_standard(nam2003, EXAMPLE.x0, EXAMPLE.target, **options)
+    ours = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, **options)
+    assert [run[0] for run in standard.runs] == [run[0] for run in ours.runs]
+    assert standard.T == pytest.approx(ours.T, rel=1e-8)

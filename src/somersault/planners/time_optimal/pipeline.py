@@ -386,7 +386,7 @@ BASINS = 4
 """The most local optima carried onto the fine grid (the fastest first).
 
 Each costs one more fine transcription, the longest step before the
-refinement (0.3 to 1.5 s on the peer benchmark's long motions)."""
+refinement (0.2 to 1.1 s on the peer benchmark's long motions)."""
 
 BANG_STARTS = 12
 """Seeded random bang-bang starts added to each long-motion multi-start.
@@ -394,7 +394,8 @@ BANG_STARTS = 12
 The basins of a long motion differ in the number and phase of its joint
 cycles, which the standard starts (two arcs, the two-switch plan, random
 rates per interval) do not vary: they settle into the nearest basins of few
-cycles (``transcription._bang_guesses``)."""
+cycles (``transcription._bang_guesses``). Each start costs one solve on its
+grid (30 to 100 ms on the peer benchmark's long motions)."""
 
 MEDIUM_INTERVAL = 0.1
 """s (working problem): the longest interval of the last long-motion multi-start.

@@ -362,7 +362,7 @@ def _best_run(candidates, run, intervals: int) -> Transcription:
 
 
 def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
-                guesses: int | None, seed: int, warm_start, bang_starts: int):
+                guesses: int | None, seed: int, warm_start, bang_starts: int = 0):
     """The (name, U, X, T) starts of :func:`transcribe`."""
     if isinstance(warm_start, Transcription):
         warm_start = (warm_start,)
