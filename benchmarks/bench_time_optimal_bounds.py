@@ -25,7 +25,8 @@ BOUNDS = (1.0, 2.0, 4.0, 8.0, 9.0, 10.0, 12.0, 14.0, 16.0, 20.0, 100.0)
 def main() -> None:
     body = somersault.Body.nam2003()
     print(f"date: {date.today().isoformat()}")
-    print("| u_max [rad/s] | T [s] | singular arcs | Pontryagin | final error [rad] | wall time [s] |")
+    print("| u_max [rad/s] | T [s] | singular arcs | Pontryagin | final error [rad] "
+          "| wall time [s] |")
     print("|---|---|---|---|---|---|")
     for u_max in BOUNDS:
         start = time.perf_counter()
