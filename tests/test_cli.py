@@ -287,16 +287,3 @@ def test_casadis_messages_go_to_the_log_not_to_stderr(capfd, caplog, request_, m
     assert lines and all(line.startswith("somersault: time-optimal: ") for line in lines)
     assert any(message in record.getMessage() for record in caplog.records)
 
-
-def test_casadis_nan_warnings_go_to_the_log_not_to_stderr(capfd, caplog):
-    # The falling cat at 4 rad/s from a 24-interval basin search: IPOPT meets a NaN
-    # in the singular-arc law's refinement at an iterate (status
-    # Invalid_Number_Detected, handled: the piecewise refinement lands).
-    from somersault import Body, plan
-
-    with caplog.at_level("DEBUG", logger="somersault.time_optimal"):
-        fastest = plan(Body.nam2003(), (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0,
-                       momentum=0.0, method="time-optimal", intervals=24)
-    assert capfd.readouterr().err == ""
-    assert any("NaN detected" in record.getMessage() for record in caplog.records)
-    assert max(map(abs, fastest.final_error)) <= 1e-7

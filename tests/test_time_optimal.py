@@ -283,11 +283,11 @@ def test_fast_joints_are_planned_as_the_equivalent_problem_at_the_working_speed(
         assert grid.T == pytest.approx(fast.T, rel=0.05)
         assert np.max(np.abs(grid.u)) == pytest.approx(20.0, rel=1e-4)  # not 8
     # The refinement's multipliers of the end conditions, converted, are the costate
-    # that the Pontryagin check fits on its own in the request's units (2 rad/s, half
-    # the working speed: a bang-bang motion, its switching times refined by shooting).
-    law = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=2.0, momentum=70.0,
+    # that the Pontryagin check fits on its own in the request's units (8 rad/s and
+    # P0 = 140: the paper's working problem at twice the speed, singular arcs on the law).
+    law = plan(nam2003, EXAMPLE.x0, EXAMPLE.target, u_max=8.0, momentum=140.0,
                method="time-optimal")
-    assert law.singular_arcs == "none" and law.pontryagin.holds
+    assert law.singular_arcs == "law" and law.pontryagin.holds
     np.testing.assert_allclose(law.terminal_multipliers, law.pontryagin.costate_final,
                                rtol=1e-5)
     cat = [plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=u, momentum=0.0,
@@ -864,13 +864,13 @@ def test_two_short_arcs_side_by_side_are_not_blips():
 def test_two_blips_around_a_singular_arc_are_dropped_together():
     """Held at zero together they give a KKT point of the whole structure, and the law.
 
-    The grid is the one on which the method read them (in the working
-    problem, see WORKING_SPEED): its 12-interval multi-start's fastest answer
-    (the method also starts from random bang-bang inputs, and on this motion
-    picks another basin), carried onto 120 intervals.
+    The grid: a 12-interval multi-start's fastest answer carried onto 120
+    intervals, in the working problem (see WORKING_SPEED). (The method itself,
+    with its random bang-bang starts, ends in another basin of this motion,
+    with one blip.)
     """
     ca = pytest.importorskip("casadi")
-    from somersault.planners.time_optimal import (WORKING_SPEED, refine, refine_without_blips,
+    from somersault.planners.time_optimal import (WORKING_SPEED, refine_without_blips,
                                                   transcribe, working_scale)
     from somersault.planners.time_optimal.refinement import _multipliers, blips
     from somersault.planners.time_optimal.shooting import single_shooting
@@ -885,14 +885,12 @@ def test_two_blips_around_a_singular_arc_are_dropped_together():
     structure = detect_structure(grid, u_max)
     held = blips(structure, grid.T / grid.intervals)
     assert len(held) == 2 and held[1] - held[0] == 2  # around the one arc between them
-    without = refine_without_blips(body, x0, target, structure, grid.T / grid.intervals,
+    refined = refine_without_blips(body, x0, target, structure, grid.T / grid.intervals,
                                    u_max=u_max, momentum=momentum)
     named = ", ".join(f"({'%s,%s' % structure[i][0]}) (arc {i + 1})" for i in held)
-    assert f"without the blips {named}" in without.status
-    assert without.singular == "law" and without.durations.sum() <= grid.T
-    refined = refine(body, x0, target, structure, u_max=u_max, momentum=momentum,
-                     held=tuple(held))
-    np.testing.assert_allclose(refined.durations, without.durations, rtol=0, atol=1e-12)
+    assert f"without the blips {named}" in refined.status
+    assert refined.singular == "law" and refined.durations.sum() <= grid.T
+    assert np.all(refined.durations[held] == 0.0)  # held at zero length: set, not computed
     # Each blip's insertion derivative, from the whole Jacobian of the end and
     # entry conditions with the kept arcs' least-squares multipliers: >= 0 to 1e-6.
     durations, equalities, _, _, _, _, _ = single_shooting(body, x0, target, structure,
@@ -1066,12 +1064,13 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     assert np.max(np.abs(simulate(body, x0, fastest, momentum=momentum).final_error)) <= 1e-7
     assert fastest.T <= fastest.transcription.T
 
+
 def test_a_long_motion_gets_a_finer_basin_search(nam2003):
     """A 5 s falling-cat motion: 8 coarse intervals of ~0.7 s alone pick a basin 8 % slower.
 
     The further multi-starts (24 intervals, and intervals of at most
     COARSE_INTERVAL) find the same motion as a search that starts from 24
-    intervals (and takes the same long-motion path). (At the working speed,
+    intervals (and takes a long-motion path too). (At the working speed,
     4 rad/s, so that the grids' seconds are the motion's.)
     """
     from somersault.planners.time_optimal import COARSE_INTERVAL, WORKING_SPEED
@@ -1285,3 +1284,17 @@ def test_the_benchmarks_textbook_transcription_agrees_with_the_method_s(nam2003)
     ours = transcribe(nam2003, EXAMPLE.x0, EXAMPLE.target, **options)
     assert [run[0] for run in standard.runs] == [run[0] for run in ours.runs]
     assert standard.T == pytest.approx(ours.T, rel=1e-8)
+
+
+def test_casadis_nan_warnings_go_to_the_log_not_to_stderr(nam2003, capfd, caplog):
+    # The falling cat at 4 rad/s from a 24-interval basin search: IPOPT meets a NaN at
+    # an iterate of a refinement (status Invalid_Number_Detected, handled like any
+    # other failed refinement). CasADi writes its warning to stderr itself; the
+    # method keeps it in the somersault.time_optimal logger (tests/test_cli.py: the
+    # command line's stderr with another of CasADi's messages).
+    with caplog.at_level("DEBUG", logger="somersault.time_optimal"):
+        fastest = plan(nam2003, (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), u_max=4.0, momentum=0.0,
+                       method="time-optimal", intervals=24)
+    assert capfd.readouterr().err == ""
+    assert any("NaN detected" in record.getMessage() for record in caplog.records)
+    assert np.max(np.abs(simulate(nam2003, fastest.x0, fastest, momentum=0.0).final_error)) <= 1e-7

@@ -183,3 +183,10 @@ def test_the_same_request_at_c_times_the_speed_and_momentum_takes_T_over_c(c):
         assert max(abs(rate) for arc in fastest.arcs for rate in arc.u) <= 3.0 * k * (1 + 1e-12)
         error = simulate(body, EXAMPLE.x0, fastest, momentum=70.0 * k).final_error
         assert np.max(np.abs(error)) <= 1e-8
+
+
+def test_an_empty_tuple_of_warm_starts_is_refused_naming_the_field():
+    case = CYCLES
+    with pytest.raises(InvalidInputError, match="warm_start"):
+        transcribe(case["body"], case["x0"], case["target"], u_max=case["u_max"],
+                   momentum=case["momentum"], intervals=24, warm_start=(), bang_starts=3)

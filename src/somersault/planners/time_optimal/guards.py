@@ -50,8 +50,8 @@ LONGEST_MOTION = 30.0
 Measured in the working problem (see :data:`WORKING_SPEED`): checked before
 any solve against the joints' travel at its bound and (without
 ``modulo_2pi``) the target angle at the fastest the body can turn, and
-against the basin search's 8-interval T before the finer multi-starts (at 30 s, 150 intervals
-each; a 24 s falling-cat motion takes about 7 s in all)."""
+against the basin search's 8-interval T before the finer multi-starts (at 30 s,
+150 intervals, and the last one 300: the grids' sizes stay bounded)."""
 
 def working_scale(u_max: float) -> float:
     """c = u_max / :data:`WORKING_SPEED`: the request's bound over the working problem's.

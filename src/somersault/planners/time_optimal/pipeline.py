@@ -51,10 +51,11 @@ COARSE_INTERVAL = 0.2
 """s: the longest interval of the multi-start transcription that picks the basin."""
 
 BASIN_SEARCH = {"tolerance": 1e-6, "substeps": 2}
-"""Settings of every transcription that picks the basin (not the fine one).
+"""Settings of the multi-start transcriptions that pick the basin (not the fine one).
 
-It only has to pick the basin, so a loose tolerance will do; its intervals
-are long (~0.1 s), so two RK4 steps each."""
+They only have to pick the basin, so a loose tolerance will do; their
+intervals are long (~0.1 s), so two RK4 steps each (the last long-motion
+multi-start, on intervals of at most :data:`MEDIUM_INTERVAL`, takes one)."""
 
 
 def _candidate_turns(body: Body, x0, target, u_max: float, momentum: float,
@@ -385,11 +386,12 @@ fastest goes on to the finer grid."""
 BASINS = 4
 """The most local optima carried onto the fine grid (the fastest first).
 
-Each costs one more fine transcription, the longest step before the
-refinement (0.2 to 1.1 s on the peer benchmark's long motions)."""
+Each costs one more fine transcription (0.2 to 1.1 s on the peer
+benchmark's long motions)."""
 
 BANG_STARTS = 12
-"""Seeded random bang-bang starts added to each long-motion multi-start.
+"""Seeded random bang-bang starts added to each long-motion multi-start (as long as the
+basin search's motion, or the fastest start's).
 
 The basins of a long motion differ in the number and phase of its joint
 cycles, which the standard starts (two arcs, the two-switch plan, random
@@ -403,7 +405,8 @@ MEDIUM_INTERVAL = 0.1
 Its grid (at least 64 intervals, one RK4 step each: fatrop's shared NLP up
 to there) shows a joint cycle of 1.6 rad in four intervals at least, which
 the coarser grids blur, and ranks their optima closer to the fine grid's
-order."""
+order. A motion whose finer multi-starts already ran on intervals this
+short (up to 2.4 s with the default 8 intervals) gets no such grid."""
 
 
 def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, seed):
@@ -420,11 +423,11 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
        :data:`BASIN_MARGIN` of its grid's fastest, and :data:`BANG_STARTS`
        more random bang-bang inputs. If the finest grid of step 1 already has
        intervals that short, the other grids' optima are carried onto it
-       instead, with no more starts.
+       instead (its settings, :data:`BASIN_SEARCH`), with no more starts.
 
     The last grid's distinct local optima within :data:`BASIN_MARGIN` of its
-    fastest, at most :data:`BASINS`, are returned, fastest first (just
-    ``coarse`` if that grid converges from no start).
+    fastest, at most :data:`BASINS`, are returned, fastest first (those of
+    step 1's finest grid if the last converges from no start).
     """
     answers = [coarse]
     grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
@@ -432,7 +435,7 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
         try:
             answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
                                       intervals=finer, seed=seed, bang_starts=BANG_STARTS,
-                                      **BASIN_SEARCH))
+                                      duration=coarse.T, **BASIN_SEARCH))
         except OptimizationError:
             pass  # the other grids' answers remain
     starts = _distinct([optimum for answer in answers for optimum in (answer, *answer.others)
@@ -448,15 +451,15 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
         grid = dict(intervals=min(2000, max(64, math.ceil(coarse.T / MEDIUM_INTERVAL))),
                     substeps=1, tolerance=BASIN_SEARCH["tolerance"], bang_starts=BANG_STARTS)
         optima = []
-    if starts or not optima:
+    if starts:  # never empty on the 64-interval grid: coarse is one
         try:
             last = transcribe(body, x0, target, u_max=u_max, momentum=momentum, seed=seed,
-                              warm_start=tuple(starts) or None, **grid)
+                              warm_start=tuple(starts), **grid)
             optima += [last, *last.others]
         except OptimizationError:
-            pass  # the finest grid's own optima remain, or the basin search's
-    if not optima:
-        return [coarse]
+            pass
+    if not optima:  # the last multi-start converged from no start
+        optima = [finest, *finest.others]
     fastest = min(optimum.T for optimum in optima)
     return _distinct([optimum for optimum in optima
                       if optimum.T <= fastest * (1.0 + BASIN_MARGIN)])[:BASINS]

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from ..._namespace import public_dir
 from ...body import Body
 from ...dynamics import momentum_map_coefficients
-from ...errors import OptimizationError, UnreachableTargetError
+from ...errors import InvalidInputError, OptimizationError, UnreachableTargetError
 from ..casadi_model import casadi_module, rk4, serialized, solve_quietly, state_rate
 
 __all__ = ["Transcription", "TranscriptionError", "transcribe"]
@@ -362,16 +362,20 @@ def _best_run(candidates, run, intervals: int) -> Transcription:
 
 
 def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals: int,
-                guesses: int | None, seed: int, warm_start, bang_starts: int = 0):
+                guesses: int | None, seed: int, warm_start, bang_starts: int = 0,
+                duration: float | None = None):
     """The (name, U, X, T) starts of :func:`transcribe`."""
     if isinstance(warm_start, Transcription):
         warm_start = (warm_start,)
     if warm_start is not None:
+        if not warm_start:
+            raise InvalidInputError("warm_start", warm_start,
+                                    "must hold at least one Transcription (or be None)")
         candidates = [_resampled(start, intervals) for start in warm_start]
     else:
         candidates = _initial_guesses(body, x0, target, u_max, momentum, intervals, seed)
     if bang_starts:
-        T = warm_start[0].T if warm_start else candidates[0][3]
+        T = duration if duration is not None else candidates[0][3]
         candidates += _bang_guesses(x0, target, u_max, T, intervals, bang_starts, seed)
     return candidates if guesses is None else candidates[:guesses]
 
@@ -380,7 +384,8 @@ def _candidates(body: Body, x0, target, u_max: float, momentum: float, intervals
 def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, intervals: int = 30,
                substeps: int = 2, guesses: int | None = None, seed: int = 0,
                warm_start: Transcription | tuple[Transcription, ...] | None = None,
-               bang_starts: int = 0, tolerance: float = 1e-9) -> Transcription:
+               bang_starts: int = 0, duration: float | None = None,
+               tolerance: float = 1e-9) -> Transcription:
     """Minimum-time direct transcription from several initial guesses (CasADi; fatrop, IPOPT).
 
     fatrop on grids of up to :data:`SHARED_STEPS` RK4 steps, IPOPT with
@@ -394,7 +399,8 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     intervals : int
         N equal control intervals; RK4 with ``substeps`` steps on each.
     guesses : int, optional
-        Use only the first ``guesses`` initial guesses (default: all, up to 7).
+        Use only the first ``guesses`` starts (default: all; the seven initial
+        guesses, or the warm starts, then the bang-bang starts).
     seed : int
         Seed of the random guesses.
     warm_start : Transcription or tuple of Transcription, optional
@@ -402,7 +408,10 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
         guesses.
     bang_starts : int
         Also start from this many seeded random bang-bang inputs
-        (:func:`_bang_guesses`; T that of the first warm start or guess).
+        (:func:`_bang_guesses`).
+    duration : float, optional
+        T of the bang-bang starts (s), which sets how often they may switch;
+        default that of the first warm start or initial guess.
     tolerance : float
         The solver's convergence tolerance.
 
@@ -414,7 +423,7 @@ def transcribe(body: Body, x0, target, *, u_max: float, momentum: float, interva
     intervals, substeps = int(intervals), int(substeps)
     q = np.array(momentum_map_coefficients(body, momentum))
     candidates = _candidates(body, x0, target, u_max, momentum, intervals, guesses, seed,
-                             warm_start, int(bang_starts))
+                             warm_start, int(bang_starts), duration)
     ends = np.concatenate([np.asarray(x0, float), np.asarray(target, float)])
     ranges = body.joint_ranges
     bounds = _bounds(intervals, float(u_max), ranges)
