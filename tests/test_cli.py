@@ -286,4 +286,3 @@ def test_casadis_messages_go_to_the_log_not_to_stderr(capfd, caplog, request_, m
     lines = captured.err.splitlines()
     assert lines and all(line.startswith("somersault: time-optimal: ") for line in lines)
     assert any(message in record.getMessage() for record in caplog.records)
-

@@ -187,6 +187,7 @@ def test_the_same_request_at_c_times_the_speed_and_momentum_takes_T_over_c(c):
 
 def test_an_empty_tuple_of_warm_starts_is_refused_naming_the_field():
     case = CYCLES
-    with pytest.raises(InvalidInputError, match="warm_start"):
+    with pytest.raises(InvalidInputError) as info:
         transcribe(case["body"], case["x0"], case["target"], u_max=case["u_max"],
                    momentum=case["momentum"], intervals=24, warm_start=(), bang_starts=3)
+    assert info.value.field == "warm_start"

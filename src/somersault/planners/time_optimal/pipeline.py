@@ -441,12 +441,13 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
     starts = _distinct([optimum for answer in answers for optimum in (answer, *answer.others)
                         if optimum.T <= answer.T * (1.0 + BASIN_MARGIN)])
     finest = max(answers, key=lambda answer: answer.intervals)
+    own = [finest, *finest.others]  # the finest grid's own optima
     if coarse.T <= finest.intervals * MEDIUM_INTERVAL:
         # A grid of intervals this short already ran from every start: the other
         # grids' optima are carried onto it, with no more starts.
         grid = dict(intervals=finest.intervals, **BASIN_SEARCH)
         starts = [start for start in starts if start.intervals != finest.intervals]
-        optima = [finest, *finest.others]
+        optima = own
     else:
         grid = dict(intervals=min(2000, max(64, math.ceil(coarse.T / MEDIUM_INTERVAL))),
                     substeps=1, tolerance=BASIN_SEARCH["tolerance"], bang_starts=BANG_STARTS)
@@ -455,11 +456,10 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
         try:
             last = transcribe(body, x0, target, u_max=u_max, momentum=momentum, seed=seed,
                               warm_start=tuple(starts), **grid)
-            optima += [last, *last.others]
+            optima = optima + [last, *last.others]
         except OptimizationError:
             pass
-    if not optima:  # the last multi-start converged from no start
-        optima = [finest, *finest.others]
+    optima = optima or own  # own, if the last multi-start converged from no start
     fastest = min(optimum.T for optimum in optima)
     return _distinct([optimum for optimum in optima
                       if optimum.T <= fastest * (1.0 + BASIN_MARGIN)])[:BASINS]
