@@ -16,7 +16,8 @@ Sign conventions and the geometry are drawn in :class:`Body`'s docstring.
 
 Public API
 ----------
-Body, plan, Plan, simulate, Simulation, verify (an independent physics
+Body, plan, Plan, lower_bound (a proven lower bound on a request's
+minimum time), simulate, Simulation, verify (an independent physics
 engine, MuJoCo) and the error types; the modules
 :mod:`somersault.dynamics`, :mod:`somersault.kinematics` and
 :mod:`somersault.reduced` hold the model's functions. The other modules
@@ -37,7 +38,7 @@ from .errors import (
     SomersaultError,
     UnreachableTargetError,
 )
-from .planners import METHODS, Plan, plan
+from .planners import METHODS, LowerBound, Plan, lower_bound, plan
 from .simulation import Simulation, SimulationError, simulate
 from .verification import Verification, VerificationError, verify
 
@@ -46,6 +47,8 @@ __all__ = [
     "plan",
     "Plan",
     "METHODS",
+    "lower_bound",
+    "LowerBound",
     "simulate",
     "Simulation",
     "SomersaultError",

@@ -16,8 +16,9 @@ from ._registry import METHODS, check_options, get_method, register
 from . import bang_bang  # noqa: F401  (registers "bang-bang"; the others register when used)
 from ._motion import Plan
 from .bang_bang import LONGEST_PLAN, TwoSwitchPlan
+from .bounds import LowerBound, lower_bound
 
-__all__ = ["plan", "Plan", "TwoSwitchPlan", "METHODS", "register"]
+__all__ = ["plan", "Plan", "TwoSwitchPlan", "METHODS", "register", "lower_bound", "LowerBound"]
 
 
 def plan(body: Body, x0, target, *, u_max: float, momentum: float,

@@ -1,0 +1,320 @@
+r"""Planners layer: a proven lower bound on the minimum time of a request.
+
+Any planned motion's T is an upper bound on the minimum time T* of its
+request (same body, x0, target, u_max, P0). :func:`lower_bound` proves a
+number below T*, so that ``[lower_bound(plan).T, plan.T]`` brackets the global
+optimum, whichever basin a planner found.
+
+The bound is a Lagrangian relaxation of the body angle's end condition,
+certified by a subsolution of the Hamilton–Jacobi–Bellman inequality on the
+shape plane. θ does not enter the dynamics (eq. 3), so for any number λ
+(s/rad, the price of body rotation) and any Lipschitz function W(ψ) (s)
+with
+
+.. math::
+
+    1 - \lambda\,(\gamma_1 + \gamma_2 u_1 + \gamma_3 u_2) + \nabla W \cdot u \ge 0
+    \quad\text{for every shape } \psi \text{ a motion can pass and every } |u_i| \le u_m,
+
+integrating along any motion from x0 to the target gives
+``T >= λ Δθ + W(ψ0) − W(ψf)``: the bound, whatever the motion. The
+condition is affine in u, so it is enough at the four corners of the rate
+box: ``u s1 ∂W/∂ψ1 + u s2 ∂W/∂ψ2 + λ h_s(ψ) <= 1`` with
+``h_s = γ1 − u_m (s1 γ2 + s2 γ3)``, s1, s2 = ±1.
+
+A motion no longer than the plan's T stays where ``‖ψ − ψ0‖∞ + ‖ψ − ψf‖∞ <=
+u_m T`` (and inside the joint ranges). That region is covered by a grid of
+square cells of side h, each cut into two right triangles, and W is linear
+on each triangle. On a triangle ∇W is constant and ``λ h_s`` differs from
+its linear interpolant by at most ``|λ| M_s h² / 4`` (Waldron's bound for
+linear interpolation on a simplex, R²/2 times the largest second directional
+derivative M_s, with R = h/√2 the radius of the triangle's smallest enclosing
+circle), so the condition at the triangle's three vertices with that margin
+implies it on the whole triangle. The best λ and W for the grid solve one
+linear programme (HiGHS, through :func:`scipy.optimize.linprog`): maximise
+``λ Δθ + W(ψ0) − W(ψf)`` subject to those constraints.
+
+The answer is then checked in plain arithmetic: if the solver's λ and W
+break a constraint by v > 0, the bound is divided by 1 + v (the condition
+then holds with 1 + v in place of 1), so a solver's tolerance never
+overstates it. What remains assumed is M_s, the largest curvature of h_s over
+the torus, found on a 1° grid from the analytic gradients of
+:func:`~somersault.dynamics.gamma_gradients` by central differences, times
+:data:`CURVATURE_ALLOWANCE`.
+
+The relaxation prices body rotation at one rate λ wherever it happens, so
+the bound cannot see that a short motion has no time to stay in the tuck,
+where rotation is cheapest: it is the lower convex envelope of T*(Δθ), not
+T* itself. On the paper's dive (1.5 somersaults, the method's T = 1.585 s)
+it proves T* >= 1.307 s; on 3.5 somersaults (3.278 s), T* >= 2.977 s
+(benchmarks/README.md lists more).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from .._namespace import public_dir
+from .._validation import check_plan, check_range, positive_scalar
+from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients
+from ..errors import InvalidInputError, OptimizationError
+
+__all__ = ["LowerBound", "lower_bound", "SPACING", "MAX_CELLS", "CURVATURE_ALLOWANCE"]
+
+SPACING = 0.2
+"""Default side h of the grid's cells (rad). The bound's margin costs about
+``λ M h² / 4`` of it (0.8 % on the paper's dive at 0.2 rad), while the linear
+programme's time grows faster than 1/h² (on the paper's dive 0.5 s at 0.2 rad,
+4 s at 0.1 rad and 100 s at 0.05 rad, for a bound higher by 0.8 % and 1.1 %)."""
+
+MAX_CELLS = 5_000
+"""Most cells the grid may have: a longer motion's region gets a coarser grid
+(h grows until its cells fit), which keeps the linear programme to about 2 s
+(5000 cells of a 3.5-somersault dive's 4485 at 0.2 rad took 7 s; 17414 at
+0.1 rad, 77 s); the bound is then lower but still proven."""
+
+CURVATURE_ALLOWANCE = 1.1
+"""Factor on the largest curvature of h_s found on the 1° grid: the true
+maximum between the samples is higher by the third derivative times the
+spacing, a fraction of a percent on the bodies of the tests (halving the
+spacing moves it by less than 0.1 %); 10 % covers that with room."""
+
+
+@dataclasses.dataclass(frozen=True)
+class LowerBound:
+    """A proven lower bound on the minimum time of a plan's request.
+
+    Attributes
+    ----------
+    T : float
+        No motion of the request is faster than this (s): ``T <= T*``.
+    upper : float
+        The plan's T (s), an upper bound on T*.
+    multiplier : float
+        λ, the price of body rotation (s/rad) of the certificate.
+    spacing : float
+        Side h of the grid's cells (rad).
+    cells : int
+        Cells of the grid that cover the region a motion of at most
+        ``upper`` can pass.
+    violation : float
+        The largest amount by which the solver's answer breaks a constraint
+        (dimensionless); a positive one divided the bound by 1 + violation.
+    solve_time : float
+        Seconds taken.
+    """
+
+    T: float
+    upper: float
+    multiplier: float
+    spacing: float
+    cells: int
+    violation: float
+    solve_time: float
+
+    @property
+    def gap(self) -> float:
+        """``(upper − T) / upper``: how far the plan can be from the fastest motion."""
+        return (self.upper - self.T) / self.upper if self.upper > 0 else 0.0
+
+    def summary(self) -> dict:
+        """The bound as plain values (JSON-ready)."""
+        values = dataclasses.asdict(self)
+        values["gap"] = self.gap
+        return values
+
+    def __str__(self) -> str:
+        return "\n".join([f"lower bound T [s]      {self.T:.6f}",
+                          f"plan's T [s]           {self.upper:.6f}",
+                          f"gap                    {100 * self.gap:.2f} %",
+                          f"rotation price [s/rad] {self.multiplier:.6f}",
+                          f"grid                   {self.cells} cells of {self.spacing:.4g} rad"])
+
+
+def _curvatures(q, u_max: float) -> np.ndarray:
+    """Largest second directional derivative of h_s over the torus, per sign pair (rad/s/rad²).
+
+    Returned in the order (s1, s2) = (+, +), (+, −), (−, +), (−, −), each
+    times :data:`CURVATURE_ALLOWANCE`.
+    """
+    grid = np.linspace(-np.pi, np.pi, 360, endpoint=False)
+    psi1, psi2 = np.meshgrid(grid, grid, indexing="ij")
+    step = 1e-5
+    # Central differences of the analytic gradients: the Hessians of γ1, γ2, γ3.
+    _, p1, p2 = gamma_gradients(q, psi1 + step, psi2)
+    _, m1, m2 = gamma_gradients(q, psi1 - step, psi2)
+    _, _, p22 = gamma_gradients(q, psi1, psi2 + step)
+    _, _, m22 = gamma_gradients(q, psi1, psi2 - step)
+    h11 = [(a - b) / (2 * step) for a, b in zip(p1, m1)]
+    h12 = [(a - b) / (2 * step) for a, b in zip(p2, m2)]
+    h22 = [(a - b) / (2 * step) for a, b in zip(p22, m22)]
+    out = []
+    for s1, s2 in _SIGNS:
+        w = (1.0, -u_max * s1, -u_max * s2)  # h_s = γ1 − u (s1 γ2 + s2 γ3)
+        a, b, c = (sum(wk * hk for wk, hk in zip(w, h)) for h in (h11, h12, h22))
+        # Spectral norm of the symmetric [[a, b], [b, c]].
+        out.append(np.max(np.abs((a + c) / 2) + np.hypot((a - c) / 2, b)))
+    return CURVATURE_ALLOWANCE * np.array(out)
+
+
+_SIGNS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def _region(p0, pf, reach, ranges, spacing, max_cells):
+    """The grid covering the shapes a motion of ``reach = u_m T`` can pass.
+
+    Returns the grid's origin (shape (2,)), its spacing, its node counts
+    (2,), and the lower-left node indices (i, j) of the cells kept: those
+    that can meet ``‖ψ − ψ0‖∞ + ‖ψ − ψf‖∞ <= reach`` (that sum changes by at
+    most h from a cell's centre to its corners), at most ``max_cells`` of
+    them (the spacing grows until they fit).
+    """
+    low = np.maximum(np.maximum(p0, pf) - reach, [r[0] for r in ranges])
+    high = np.minimum(np.minimum(p0, pf) + reach, [r[1] for r in ranges])
+    span = np.maximum(high - low, 0.0)
+    while True:
+        counts = np.maximum(np.ceil(span / spacing).astype(int), 1) + 1
+        i, j = np.meshgrid(np.arange(counts[0] - 1), np.arange(counts[1] - 1), indexing="ij")
+        centre1, centre2 = low[0] + (i + 0.5) * spacing, low[1] + (j + 0.5) * spacing
+        norm = (np.maximum(abs(centre1 - p0[0]), abs(centre2 - p0[1]))
+                + np.maximum(abs(centre1 - pf[0]), abs(centre2 - pf[1])))
+        keep = norm <= reach + spacing
+        if np.count_nonzero(keep) <= max_cells:
+            return low, spacing, counts, i[keep], j[keep]
+        spacing *= 1.02 * math.sqrt(np.count_nonzero(keep) / max_cells)
+
+
+def _barycentric(point, low, spacing, counts):
+    """Node (i, j) pairs and weights of the triangle holding ``point``."""
+    f = (np.asarray(point) - low) / spacing
+    i = int(min(max(math.floor(f[0]), 0), counts[0] - 2))
+    j = int(min(max(math.floor(f[1]), 0), counts[1] - 2))
+    a, b = f[0] - i, f[1] - j
+    if a + b <= 1.0:  # the lower-left triangle of the cell
+        return [((i, j), 1.0 - a - b), ((i + 1, j), a), ((i, j + 1), b)]
+    return [((i + 1, j + 1), a + b - 1.0), ((i, j + 1), 1.0 - a), ((i + 1, j), 1.0 - b)]
+
+
+def lower_bound(plan, *, spacing: float = SPACING, max_cells: int = MAX_CELLS) -> LowerBound:
+    """Prove a lower bound on the minimum time of ``plan``'s request.
+
+    Parameters
+    ----------
+    plan : Plan
+        Any plan (its T bounds the region searched; its body, x0, target,
+        u_max and momentum pose the request). With ``modulo_2pi`` the bound
+        is for the target angle the plan reached.
+    spacing : float, default :data:`SPACING`
+        Side of the grid's cells (rad), in [1e-3, 1]; a finer grid gives a
+        higher bound and a larger linear programme.
+    max_cells : int, default :data:`MAX_CELLS`
+        Most cells of the grid, in [100, 10**6]; the spacing grows to fit.
+
+    Returns
+    -------
+    LowerBound
+
+    Raises
+    ------
+    InvalidInputError
+        If ``plan`` is not a plan, or ``spacing`` or ``max_cells`` is out of
+        its range.
+    OptimizationError
+        If the linear programme is not solved.
+    """
+    return _certificate(plan, spacing, max_cells)[0]
+
+
+def _certificate(plan, spacing, max_cells):
+    """:func:`lower_bound` and its certificate: the grid and the W and λ it proves the bound by.
+
+    Returns ``(bound, grid)`` with ``grid`` a dict of ``low`` (the origin, rad),
+    ``spacing`` (rad), ``cells`` (the kept cells' lower-left node indices,
+    shape (2, n)), ``W`` (s, shape of the nodes) and ``multiplier`` (s/rad);
+    ``grid`` is None for a plan at its target.
+    """
+    from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
+    from scipy.sparse import coo_matrix  # noqa: PLC0415
+
+    check_plan("plan", plan)
+    spacing = check_range("spacing", spacing, positive_scalar("spacing", spacing), 1e-3, 1.0,
+                          "rad")
+    if isinstance(max_cells, bool) or not isinstance(max_cells, (int, np.integer)):
+        raise InvalidInputError("max_cells", max_cells, "must be an integer")
+    check_range("max_cells", max_cells, int(max_cells), 100, 10**6)
+    start = time.perf_counter()
+    body, u_max, T_up = plan.body, float(plan.u_max), float(plan.T)
+    x0, target = np.asarray(plan.x0, dtype=float), np.asarray(plan.target, dtype=float)
+    rotation = target[2] - x0[2]
+    if T_up <= 0.0:
+        return LowerBound(0.0, T_up, 0.0, spacing, 0, 0.0, time.perf_counter() - start), None
+    q = momentum_map_coefficients(body, plan.momentum)
+    low, h, counts, ci, cj = _region(x0[:2], target[:2], u_max * T_up, body.joint_ranges,
+                                     spacing, int(max_cells))
+    nodes = counts[0] * counts[1]
+    margin = _curvatures(q, u_max) * h * h / 4.0  # |λ| M_s R²/2 with R² = h²/2, per sign pair
+    # The two triangles of cell (i, j): lower-left (i, j), (i+1, j), (i, j+1) and upper-right
+    # (i+1, j+1), (i, j+1), (i+1, j); each as (vertices, ∂W/∂ψ1 from−to, ∂W/∂ψ2 from−to).
+    triangles = [((ci, cj), (ci + 1, cj), (ci, cj + 1)),
+                 ((ci + 1, cj + 1), (ci, cj + 1), (ci + 1, cj))]
+    gradients = [(((ci, cj), (ci + 1, cj)), ((ci, cj), (ci, cj + 1))),
+                 (((ci, cj + 1), (ci + 1, cj + 1)), ((ci + 1, cj), (ci + 1, cj + 1)))]
+    lam_plus, lam_minus = nodes, nodes + 1
+    rows, cols, vals = [], [], []
+    count = ci.size
+    row = 0
+    for vertices, ((a1, b1), (a2, b2)) in zip(triangles, gradients):
+        ia1, ib1 = np.ravel_multi_index(a1, counts), np.ravel_multi_index(b1, counts)
+        ia2, ib2 = np.ravel_multi_index(a2, counts), np.ravel_multi_index(b2, counts)
+        # h_s at the three vertices (eq. 2's drift less the reaction), per sign pair: the
+        # constraint holds at every vertex if it holds with h_s's largest vertex value
+        # against λ+ and its smallest against λ− (one of the two is 0 at the optimum).
+        values = [gammas(q, low[0] + vi * h, low[1] + vj * h) for vi, vj in vertices]
+        for (s1, s2), e in zip(_SIGNS, margin):
+            h_s = np.array([g1 - u_max * (s1 * g2 + s2 * g3) for g1, g2, g3 in values])
+            index = row + np.arange(count)
+            rows += [index] * 6
+            cols += [ib1, ia1, ib2, ia2, np.full(count, lam_plus), np.full(count, lam_minus)]
+            k1, k2 = np.full(count, u_max * s1 / h), np.full(count, u_max * s2 / h)
+            vals += [k1, -k1, k2, -k2, h_s.max(axis=0) + e, -h_s.min(axis=0) + e]
+            row += count
+    matrix = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                        shape=(row, nodes + 2)).tocsr()
+    rhs = np.ones(row)
+    # Maximise λ Δθ + W(ψ0) − W(ψf) (linprog minimises); W is fixed to 0 at ψf's first node
+    # (W is defined up to a constant) and nodes outside every kept cell to 0 (unused).
+    cost = np.zeros(nodes + 2)
+    for (node, weight) in _barycentric(x0[:2], low, h, counts):
+        cost[np.ravel_multi_index(node, counts)] -= weight
+    for (node, weight) in _barycentric(target[:2], low, h, counts):
+        cost[np.ravel_multi_index(node, counts)] += weight
+    cost[lam_plus], cost[lam_minus] = -rotation, rotation
+    used = np.zeros(nodes + 2, dtype=bool)
+    used[matrix.indices] = True
+    anchor = np.ravel_multi_index(_barycentric(target[:2], low, h, counts)[0][0], counts)
+    bounds = [(None, None) if used[k] and k != anchor else (0.0, 0.0) for k in range(nodes)]
+    bounds += [(0.0, None), (0.0, None)]
+    answer = linprog(cost, A_ub=matrix, b_ub=rhs, bounds=bounds, method="highs-ipm")
+    if answer.status != 0 or answer.x is None:
+        raise OptimizationError(f"the lower bound's linear programme was not solved "
+                                f"(HiGHS: {answer.message})")
+    x = answer.x
+    x[~used] = 0.0
+    x[anchor] = 0.0
+    violation = float(np.max(matrix @ x - rhs))
+    value = float(-(cost @ x))
+    bound = value / (1.0 + violation) if violation > 0.0 else value
+    # The joints' travel at full rate is a bound too, which a coarse grid may not reach.
+    bound = max(bound, float(np.max(np.abs(target[:2] - x0[:2]))) / u_max)
+    multiplier = float(x[lam_plus] - x[lam_minus])
+    grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)),
+            "W": x[:nodes].reshape(counts), "multiplier": multiplier}
+    return LowerBound(bound, T_up, multiplier, h, int(count), violation,
+                      time.perf_counter() - start), grid
+
+
+__dir__ = public_dir(__all__)

@@ -1,0 +1,169 @@
+"""The proven lower bound on a request's minimum time: its certificate, against the plans."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import somersault
+from somersault import Body, InvalidInputError, lower_bound, plan
+from somersault.dynamics import gammas, momentum_map_coefficients
+from somersault.paper import EXAMPLE
+from somersault.planners.bounds import _certificate, _curvatures
+
+X0, TARGET = EXAMPLE.x0, EXAMPLE.target
+
+
+@pytest.fixture(scope="module")
+def two_switch():
+    return plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0)
+
+
+def _condition(plan_, grid, points):
+    """1 − λ f + ∇W · u at its worst over the rate box, at ``points`` (shape (n, 2)).
+
+    Written from the bound's definition, not from its linear programme: W is read
+    as the linear interpolant on the triangle holding each point (the lower-left
+    triangle of its cell where the cell's coordinates sum to at most 1).
+    """
+    q = momentum_map_coefficients(plan_.body, plan_.momentum)
+    h, W, lam = grid["spacing"], grid["W"], grid["multiplier"]
+    f = (points - grid["low"]) / h
+    i, j = np.floor(f).astype(int).T
+    a, b = (f - np.floor(f)).T
+    lower = a + b <= 1.0
+    dW1 = np.where(lower, W[i + 1, j] - W[i, j], W[i + 1, j + 1] - W[i, j + 1]) / h
+    dW2 = np.where(lower, W[i, j + 1] - W[i, j], W[i + 1, j + 1] - W[i + 1, j]) / h
+    g1, g2, g3 = gammas(q, points[:, 0], points[:, 1])
+    u = plan_.u_max
+    return 1.0 - lam * g1 - u * (np.abs(dW1 - lam * g2) + np.abs(dW2 - lam * g3))
+
+
+def _points_in_cells(grid, per_cell, rng):
+    """Random points in every kept cell, and the cells' corners and edge midpoints."""
+    h, low = grid["spacing"], grid["low"]
+    corners = grid["cells"].T * h + low
+    # The lower-left triangle's vertices and edge midpoints, and (a hair across the
+    # diagonal) the upper-right triangle's.
+    offsets = np.concatenate([rng.uniform(0.0, 1.0, (per_cell, 2)),
+                              [[0, 0], [1, 0], [0, 1], [0.5, 0], [0, 0.5], [0.5, 0.5],
+                               [1, 1], [1, 2e-9], [2e-9, 1], [1, 0.5], [0.5, 1]]])
+    # Stay a hair inside the cell, so that every point is read in the cell it was drawn in.
+    offsets = np.clip(offsets, 1e-9, 1 - 1e-9)
+    return (corners[:, None, :] + h * offsets[None, :, :]).reshape(-1, 2)
+
+
+@pytest.mark.parametrize("momentum, spacing", [(70.0, 0.2), (-70.0, 0.3)])
+def test_the_certificate_holds_everywhere_between_its_vertices(momentum, spacing):
+    """The linear programme imposes the condition at the vertices with a curvature margin;
+    on dense random points of every cell the condition must hold as written."""
+    target = TARGET if momentum > 0 else (TARGET[0], TARGET[1], X0[2] - 3 * math.pi)
+    motion = plan(EXAMPLE.body(), X0, target, u_max=4.0, momentum=momentum)
+    bound, grid = _certificate(motion, spacing, somersault.planners.bounds.MAX_CELLS)
+    points = _points_in_cells(grid, 40, np.random.default_rng(5))
+    worst = _condition(motion, grid, points).min()
+    assert worst >= -max(bound.violation, 0.0) - 1e-12
+    # The condition is tight to its margin somewhere (at a vertex of an active constraint:
+    # the programme pushed W and λ that far), and the multiplier prices rotation the way
+    # the drift turns the body.
+    q = momentum_map_coefficients(motion.body, momentum)
+    margin = abs(bound.multiplier) * _curvatures(q, 4.0).max() * grid["spacing"] ** 2 / 4
+    assert worst <= margin + 1e-9
+    assert math.copysign(1.0, bound.multiplier) == math.copysign(1.0, momentum)
+    # The bound is the certificate's λ Δθ + W(ψ0) − W(ψf), by the same interpolation.
+    ends = np.array([X0[:2], target[:2]])
+    values = []
+    for p in ends:
+        f = (p - grid["low"]) / grid["spacing"]
+        i, j = np.floor(f).astype(int)
+        a, b = f - np.floor(f)
+        W = grid["W"]
+        values.append(W[i, j] * (1 - a - b) + W[i + 1, j] * a + W[i, j + 1] * b if a + b <= 1
+                      else W[i + 1, j + 1] * (a + b - 1) + W[i, j + 1] * (1 - a)
+                      + W[i + 1, j] * (1 - b))
+    value = bound.multiplier * (target[2] - X0[2]) + values[0] - values[1]
+    assert bound.T == pytest.approx(max(value, 0.0) / (1 + max(bound.violation, 0.0)), rel=1e-9)
+
+
+def test_the_bound_lies_below_the_fastest_motion_found(two_switch):
+    """Whichever plan poses it, the bound is below the time-optimal method's T, and above
+    the joints' travel time and the drift's bound."""
+    fastest = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0, method="time-optimal")
+    from_paper = lower_bound(two_switch)
+    from_fastest = lower_bound(fastest)
+    for bound in (from_paper, from_fastest):
+        assert bound.T <= fastest.T
+        # 1.307 s at the default spacing against T* = 1.585 s: the relaxation's gap.
+        assert bound.T >= 0.8 * fastest.T
+    assert from_paper.upper == two_switch.T and from_fastest.upper == fastest.T
+    assert from_fastest.gap == pytest.approx(1 - from_fastest.T / fastest.T)
+    travel = max(abs(t - s) for s, t in zip(X0[:2], TARGET[:2])) / 4.0
+    body = EXAMPLE.body()
+    fastest_turn = (70.0 / body.inertia_range[0]
+                    + 4.0 * somersault.dynamics.reaction_bound(body))
+    assert from_fastest.T > max(travel, (TARGET[2] - X0[2]) / fastest_turn)
+
+
+def test_the_bound_stays_within_the_joint_ranges():
+    """With ranges the region is cut to them; the certificate holds there, below the plan."""
+    body = Body(**{k: getattr(EXAMPLE.body(), k) for k in ("M", "m1", "m2", "l1", "l2", "J",
+                                                           "J1", "J2", "r")},
+                psi1_range=(-3.8, 3.8), psi2_range=(-3.8, 3.8))
+    motion = plan(body, X0, TARGET, u_max=4.0, momentum=70.0)
+    bound, grid = _certificate(motion, 0.2, 5000)
+    points = _points_in_cells(grid, 10, np.random.default_rng(6))
+    inside = np.all(np.abs(points) <= 3.8, axis=1)  # a last cell may overhang an end
+    assert _condition(motion, grid, points[inside]).min() >= -max(bound.violation, 0) - 1e-12
+    # Without the ranges the region would reach 4 T = 7.9 rad from the start: it is cut at
+    # both ends of both ranges.
+    corners = grid["cells"].T * grid["spacing"] + grid["low"]
+    assert corners.min(axis=0) == pytest.approx([-3.8, -3.8], abs=1e-12)
+    assert np.all(corners.max(axis=0) < 3.8)
+    assert np.all(corners.max(axis=0) + grid["spacing"] >= 3.8 - 1e-12)
+    assert bound.T <= motion.T
+
+
+def test_the_bound_scales_with_the_speed_bound(two_switch):
+    """At c u_max and c P0 the request is the same motion c times as fast: bound / c."""
+    c = 2.5
+    faster = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0 * c, momentum=70.0 * c)
+    slow, fast = lower_bound(two_switch), lower_bound(faster)
+    assert fast.spacing == slow.spacing and fast.cells == slow.cells
+    # The linear programmes are the same up to the scale, solved to HiGHS's tolerance.
+    assert fast.T == pytest.approx(slow.T / c, rel=1e-7)
+    assert fast.multiplier == pytest.approx(slow.multiplier / c, rel=1e-5)
+
+
+def test_a_plan_at_its_target_is_bounded_by_zero():
+    at_target = plan(EXAMPLE.body(), X0, X0, u_max=4.0, momentum=70.0, method="time-optimal")
+    assert at_target.T == 0.0
+    assert lower_bound(at_target).T == 0.0
+
+
+def test_the_bound_reads_as_values_and_text(two_switch):
+    bound = lower_bound(two_switch, spacing=0.3)
+    values = json.loads(json.dumps(bound.summary()))
+    assert values["T"] == pytest.approx(bound.T) and values["gap"] == pytest.approx(bound.gap)
+    assert values["spacing"] == pytest.approx(0.3)
+    text = str(bound)
+    assert f"{bound.T:.6f}" in text and "cells of 0.3 rad" in text
+
+
+def test_a_long_motion_gets_a_coarser_grid_within_the_cap(two_switch):
+    bound = lower_bound(two_switch, spacing=0.05, max_cells=500)
+    assert bound.spacing > 0.05 and bound.cells <= 500
+    assert bound.T <= two_switch.T
+
+
+@pytest.mark.parametrize("field, value", [
+    ("plan", (1.0, 2.0)), ("spacing", 0.0), ("spacing", -0.1), ("spacing", math.nan),
+    ("spacing", 2.0), ("spacing", "0.1"), ("max_cells", 50), ("max_cells", True),
+    ("max_cells", 2.5), ("max_cells", 10**7)])
+def test_bad_input_names_its_field(two_switch, field, value):
+    arguments = {"plan": two_switch, "spacing": 0.2, "max_cells": 5000, field: value}
+    with pytest.raises(InvalidInputError) as info:
+        lower_bound(arguments.pop("plan"), **arguments)
+    assert info.value.field == field
