@@ -59,6 +59,23 @@ def test_plan_table_is_readable(capsys, paper_plan):
     assert "alternative +-" in out and "final error, simulated [rad]" in out
 
 
+def test_plan_proves_a_lower_bound_on_the_request(capsys, paper_plan):
+    from somersault import lower_bound
+
+    status, out, err = run(capsys, "plan", *PAPER, "--lower-bound", "--json")
+    assert status == 0 and err == ""
+    data = json.loads(out)["lower_bound"]
+    assert set(data) >= {"T", "upper", "gap", "multiplier", "spacing", "cells"}
+    bound = lower_bound(paper_plan)
+    assert data["T"] == pytest.approx(bound.T, rel=1e-9) and data["T"] < paper_plan.T
+    status, out, _ = run(capsys, "plan", *PAPER, "--lower-bound")
+    assert status == 0
+    assert f"lower bound on T [s]          {bound.T:.6f}" in out
+    assert f"{100 * bound.gap:.2f} % of T" in out
+    # Without the flag nothing is proved.
+    assert "lower_bound" not in json.loads(run(capsys, "plan", *PAPER, "--json")[1])
+
+
 def test_a_toml_body(capsys, tmp_path, paper_plan):
     path = tmp_path / "diver.toml"
     path.write_text(GOOD_BODY)  # the preset's numbers: the same plan

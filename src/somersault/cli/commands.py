@@ -17,7 +17,7 @@ from typing import Sequence
 from .._namespace import public_dir
 from ..body import Body
 from ..errors import MISSING, InvalidInputError, SomersaultError, require
-from ..planners import plan
+from ..planners import lower_bound, plan
 from ..planners._motion import table
 from .parsing import Usage
 from .status import EXIT_MISSED, LANDING_RTOL, LANDING_TOLERANCE
@@ -48,6 +48,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     the_plan = _make_plan(args)
     simulation = the_plan.simulate()
     summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
+    bound = lower_bound(the_plan) if args.lower_bound else None
+    if bound is not None:
+        summary["lower_bound"] = bound.summary()
     _warn_uncertified(the_plan)
     if args.json:
         print(json.dumps(summary))
@@ -59,6 +62,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         rows = [lowered if name == lowered[0] else (name, text) for name, text in rows]
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
+    if bound is not None:
+        rows += [("lower bound on T [s]", f"{bound.T:.6f}   (no motion of this request is "
+                                          f"faster; {bound.cells} cells of "
+                                          f"{bound.spacing:.3g} rad)"),
+                 ("T above the bound", f"{100 * bound.gap:.2f} % of T")]
     _print_table(rows)
     return _landing_status(simulation)
 

@@ -232,8 +232,11 @@ def build_parser(commands_run: dict[str, Callable] | None = None) -> argparse.Ar
     body, motion = _option_parent(_add_body), _option_parent(_add_motion)
     figures, no_mp4 = _option_parent(_add_figures), _option_parent(_add_no_mp4)
 
-    commands.add_parser("plan", parents=[body, motion, as_json, quiet],
-                        help="plan a motion and prove it by simulation")
+    plan_parser = commands.add_parser("plan", parents=[body, motion, as_json, quiet],
+                                      help="plan a motion and prove it by simulation")
+    plan_parser.add_argument("--lower-bound", action="store_true",
+                             help="also prove a lower bound on the request's minimum time "
+                                  "(somersault.lower_bound; about 0.1-2 s)")
 
     verify_parser = commands.add_parser(
         "verify", parents=[body, motion, as_json, quiet],
