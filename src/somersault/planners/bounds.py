@@ -67,15 +67,16 @@ __all__ = ["LowerBound", "lower_bound", "SPACING", "MAX_CELLS", "CURVATURE_ALLOW
 
 SPACING = 0.2
 """Default side h of the grid's cells (rad). The bound's margin costs about
-``λ M h² / 4`` of it (0.8 % on the paper's dive at 0.2 rad), while the linear
+``λ M h² / 4`` of it (1.1 % on the paper's dive at 0.2 rad), while the linear
 programme's time grows faster than 1/h² (on the paper's dive 0.5 s at 0.2 rad,
 4 s at 0.1 rad and 100 s at 0.05 rad, for a bound higher by 0.8 % and 1.1 %)."""
 
 MAX_CELLS = 5_000
 """Most cells the grid may have: a longer motion's region gets a coarser grid
-(h grows until its cells fit), which keeps the linear programme to about 2 s
-(5000 cells of a 3.5-somersault dive's 4485 at 0.2 rad took 7 s; 17414 at
-0.1 rad, 77 s); the bound is then lower but still proven."""
+(h grows until its cells fit), which keeps the linear programme to about 6 s
+on the peer benchmark's cases (benchmarks/README.md; 17414 cells of a
+3.5-somersault dive at 0.1 rad took 77 s); the bound is then lower but still
+proven."""
 
 CURVATURE_ALLOWANCE = 1.1
 """Factor on the largest curvature of h_s found on the 1° grid: the true
