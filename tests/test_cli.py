@@ -74,6 +74,14 @@ def test_plan_proves_a_lower_bound_on_the_request(capsys, paper_plan):
     assert f"{100 * bound.gap:.2f} % of T" in out
     # Without the flag nothing is proved.
     assert "lower_bound" not in json.loads(run(capsys, "plan", *PAPER, "--json")[1])
+    # At a final time the plan lowers its speed; the bound is still for the u_max asked for,
+    # below the two-switch plan's T at full speed (the time-optimal method's is lower still).
+    status, out, _ = run(capsys, "plan", *PAPER, "--final-time", "2.9", "--lower-bound",
+                         "--json")
+    data = json.loads(out)
+    assert status == 0 and data["lower_bound"]["u_max"] == 4.0
+    assert data["lower_bound"]["T"] == pytest.approx(lower_bound(paper_plan).T, rel=1e-2)
+    assert data["lower_bound"]["T"] < paper_plan.T
 
 
 def test_a_toml_body(capsys, tmp_path, paper_plan):

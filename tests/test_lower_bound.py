@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import json
 import math
+import types
 
 import numpy as np
 import pytest
 
 import somersault
 from somersault import Body, InvalidInputError, lower_bound, plan
+from somersault.body import JOINT_LIMIT_TOLERANCE
 from somersault.dynamics import gammas, momentum_map_coefficients
+from somersault._validation import PLAN_ATTRIBUTES
 from somersault.paper import EXAMPLE
 from somersault.planners.bounds import _certificate, _curvatures
 
@@ -85,7 +88,22 @@ def test_the_certificate_holds_everywhere_between_its_vertices(momentum, spacing
                       else W[i + 1, j + 1] * (a + b - 1) + W[i, j + 1] * (1 - a)
                       + W[i + 1, j] * (1 - b))
     value = bound.multiplier * (target[2] - X0[2]) + values[0] - values[1]
-    assert bound.T == pytest.approx(max(value, 0.0) / (1 + max(bound.violation, 0.0)), rel=1e-9)
+    assert value / (1 + max(bound.violation, 0.0)) > np.max(np.abs(ends[1] - ends[0])) / 4.0
+    assert bound.T == pytest.approx(value / (1 + max(bound.violation, 0.0)), rel=1e-9)
+
+
+@pytest.mark.parametrize("method", ["bang-bang", "time-optimal"])
+def test_the_grid_covers_the_whole_motion(method):
+    """The certificate must hold wherever a motion goes: the planned motion's shapes lie in
+    the kept cells, and so do those of the faster motion when the slower plan poses it."""
+    motion = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0, method=method)
+    _, grid = _certificate(motion, 0.2, 5000)
+    kept = {tuple(cell) for cell in grid["cells"].T}
+    faster = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0, method="time-optimal")
+    for shapes in (motion, faster):
+        psi = np.asarray(shapes.x(np.linspace(0.0, shapes.T, 2001)))[:, :2]
+        cells = np.floor((psi - grid["low"]) / grid["spacing"]).astype(int)
+        assert all(tuple(cell) in kept for cell in cells)
 
 
 def test_the_bound_lies_below_the_fastest_motion_found(two_switch):
@@ -115,14 +133,14 @@ def test_the_bound_stays_within_the_joint_ranges():
     motion = plan(body, X0, TARGET, u_max=4.0, momentum=70.0)
     bound, grid = _certificate(motion, 0.2, 5000)
     points = _points_in_cells(grid, 10, np.random.default_rng(6))
-    inside = np.all(np.abs(points) <= 3.8, axis=1)  # a last cell may overhang an end
+    end = 3.8 + JOINT_LIMIT_TOLERANCE  # as far as a plan may pass a joint's end
+    inside = np.all(np.abs(points) <= end, axis=1)  # a last cell may overhang an end
     assert _condition(motion, grid, points[inside]).min() >= -max(bound.violation, 0) - 1e-12
-    # Without the ranges the region would reach 4 T = 7.9 rad from the start: it is cut at
-    # both ends of both ranges.
+    # Without the ranges the region would reach 4 T = 7.9 rad below the start: it is cut at
+    # the ranges' lower ends (above, the reach of T cuts it first) and never passes them.
     corners = grid["cells"].T * grid["spacing"] + grid["low"]
-    assert corners.min(axis=0) == pytest.approx([-3.8, -3.8], abs=1e-12)
-    assert np.all(corners.max(axis=0) < 3.8)
-    assert np.all(corners.max(axis=0) + grid["spacing"] >= 3.8 - 1e-12)
+    assert corners.min(axis=0) == pytest.approx([-end, -end], abs=1e-12)
+    assert np.all(corners.max(axis=0) < end)
     assert bound.T <= motion.T
 
 
@@ -135,6 +153,32 @@ def test_the_bound_scales_with_the_speed_bound(two_switch):
     # The linear programmes are the same up to the scale, solved to HiGHS's tolerance.
     assert fast.T == pytest.approx(slow.T / c, rel=1e-7)
     assert fast.multiplier == pytest.approx(slow.multiplier / c, rel=1e-5)
+
+
+def test_a_plan_bounds_a_request_of_a_higher_speed_bound(two_switch):
+    """A two-switch plan at a final time lowers its speed; bounded at the speed asked for,
+    the bound lies below the fastest motion at that speed, and a lower speed is refused."""
+    slowed = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0, final_time=2.9)
+    assert slowed.u_max < 1.0
+    fastest = plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0, method="time-optimal")
+    asked = lower_bound(slowed, u_max=4.0)
+    assert asked.u_max == 4.0 and asked.T <= fastest.T
+    assert lower_bound(slowed).T > fastest.T  # its own, slower request
+    with pytest.raises(InvalidInputError) as info:
+        lower_bound(two_switch, u_max=3.9)
+    assert info.value.field == "u_max" and "at least the plan's u_max (4 rad/s)" in str(info.value)
+
+
+@pytest.mark.parametrize("field, value", [("T", math.nan), ("T", math.inf), ("T", -1.0),
+                                          ("u_max", 0.0), ("u_max", math.nan),
+                                          ("momentum", math.nan)])
+def test_a_plan_with_a_bad_number_is_refused(two_switch, field, value):
+    forged = types.SimpleNamespace(**{name: getattr(two_switch, name)
+                                      for name in PLAN_ATTRIBUTES})
+    setattr(forged, field, value)
+    with pytest.raises(InvalidInputError) as info:
+        lower_bound(forged)
+    assert info.value.field == f"plan.{field}"
 
 
 def test_a_plan_at_its_target_is_bounded_by_zero():

@@ -48,7 +48,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     the_plan = _make_plan(args)
     simulation = the_plan.simulate()
     summary = {**the_plan.summary(), "final_error": [float(e) for e in simulation.final_error]}
-    bound = lower_bound(the_plan) if args.lower_bound else None
+    # Bounded at the speed asked for: a two-switch plan at a final time lowers its own.
+    bound = lower_bound(the_plan, u_max=args.u_max) if args.lower_bound else None
     if bound is not None:
         summary["lower_bound"] = bound.summary()
     _warn_uncertified(the_plan)
@@ -63,9 +64,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     rows.append(("final error, simulated [rad]",
                  " ".join(f"{e:.3e}" for e in simulation.final_error)))
     if bound is not None:
-        rows += [("lower bound on T [s]", f"{bound.T:.6f}   (no motion of this request is "
-                                          f"faster; {bound.cells} cells of "
-                                          f"{bound.spacing:.3g} rad)"),
+        rows += [("lower bound on T [s]", f"{bound.T:.6f}   (no motion to this target within "
+                                          f"u_max = {bound.u_max:g} rad/s is faster; "
+                                          f"{bound.cells} cells of {bound.spacing:.3g} rad)"),
                  ("T above the bound", f"{100 * bound.gap:.2f} % of T")]
     _print_table(rows)
     return _landing_status(simulation)

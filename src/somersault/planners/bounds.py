@@ -59,7 +59,9 @@ import time
 import numpy as np
 
 from .._namespace import public_dir
-from .._validation import check_plan, check_range, positive_scalar
+from ..body import JOINT_LIMIT_TOLERANCE
+from .._validation import (check_plan, check_range, finite_scalar, momentum_value,
+                           positive_scalar, rate_bound)
 from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients
 from ..errors import InvalidInputError, OptimizationError
 
@@ -92,9 +94,13 @@ class LowerBound:
     Attributes
     ----------
     T : float
-        No motion of the request is faster than this (s): ``T <= T*``.
+        No motion of the request is faster than this (s): ``T <= T*``. The
+        certificate's value, or the joints' travel at full rate
+        ``max |ψf − ψ0| / u_max`` where that is larger (on a coarse grid).
     upper : float
         The plan's T (s), an upper bound on T*.
+    u_max : float
+        The joint-speed bound of the request bounded (rad/s).
     multiplier : float
         λ, the price of body rotation (s/rad) of the certificate.
     spacing : float
@@ -111,6 +117,7 @@ class LowerBound:
 
     T: float
     upper: float
+    u_max: float
     multiplier: float
     spacing: float
     cells: int
@@ -131,6 +138,7 @@ class LowerBound:
     def __str__(self) -> str:
         return "\n".join([f"lower bound T [s]      {self.T:.6f}",
                           f"plan's T [s]           {self.upper:.6f}",
+                          f"u_max [rad/s]          {self.u_max:.6g}",
                           f"gap                    {100 * self.gap:.2f} %",
                           f"rotation price [s/rad] {self.multiplier:.6f}",
                           f"grid                   {self.cells} cells of {self.spacing:.4g} rad"])
@@ -174,8 +182,9 @@ def _region(p0, pf, reach, ranges, spacing, max_cells):
     most h from a cell's centre to its corners), at most ``max_cells`` of
     them (the spacing grows until they fit).
     """
-    low = np.maximum(np.maximum(p0, pf) - reach, [r[0] for r in ranges])
-    high = np.minimum(np.minimum(p0, pf) + reach, [r[1] for r in ranges])
+    # A plan may pass a joint's end by JOINT_LIMIT_TOLERANCE: the grid reaches that far.
+    low = np.maximum(np.maximum(p0, pf) - reach, [r[0] - JOINT_LIMIT_TOLERANCE for r in ranges])
+    high = np.minimum(np.minimum(p0, pf) + reach, [r[1] + JOINT_LIMIT_TOLERANCE for r in ranges])
     span = np.maximum(high - low, 0.0)
     while True:
         counts = np.maximum(np.ceil(span / spacing).astype(int), 1) + 1
@@ -200,7 +209,8 @@ def _barycentric(point, low, spacing, counts):
     return [((i + 1, j + 1), a + b - 1.0), ((i, j + 1), 1.0 - a), ((i + 1, j), 1.0 - b)]
 
 
-def lower_bound(plan, *, spacing: float = SPACING, max_cells: int = MAX_CELLS) -> LowerBound:
+def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
+                max_cells: int = MAX_CELLS) -> LowerBound:
     """Prove a lower bound on the minimum time of ``plan``'s request.
 
     Parameters
@@ -209,6 +219,11 @@ def lower_bound(plan, *, spacing: float = SPACING, max_cells: int = MAX_CELLS) -
         Any plan (its T bounds the region searched; its body, x0, target,
         u_max and momentum pose the request). With ``modulo_2pi`` the bound
         is for the target angle the plan reached.
+    u_max : float, optional
+        The request's bound on the joint rates (rad/s), default the plan's;
+        at least the plan's, whose motion is then one of the request's too. A
+        two-switch plan at a final time has lowered its ``u_max``: pass the
+        bound asked for to bound the request.
     spacing : float, default :data:`SPACING`
         Side of the grid's cells (rad), in [1e-3, 1]; a finer grid gives a
         higher bound and a larger linear programme.
@@ -222,15 +237,16 @@ def lower_bound(plan, *, spacing: float = SPACING, max_cells: int = MAX_CELLS) -
     Raises
     ------
     InvalidInputError
-        If ``plan`` is not a plan, or ``spacing`` or ``max_cells`` is out of
-        its range.
+        If ``plan`` is not a plan (or its T, u_max or momentum is not a
+        finite number in its range), or ``u_max``, ``spacing`` or
+        ``max_cells`` is out of its range.
     OptimizationError
         If the linear programme is not solved.
     """
-    return _certificate(plan, spacing, max_cells)[0]
+    return _certificate(plan, spacing, max_cells, u_max)[0]
 
 
-def _certificate(plan, spacing, max_cells):
+def _certificate(plan, spacing, max_cells, u_max=None):
     """:func:`lower_bound` and its certificate: the grid and the W and λ it proves the bound by.
 
     Returns ``(bound, grid)`` with ``grid`` a dict of ``low`` (the origin, rad),
@@ -247,12 +263,23 @@ def _certificate(plan, spacing, max_cells):
     if isinstance(max_cells, bool) or not isinstance(max_cells, (int, np.integer)):
         raise InvalidInputError("max_cells", max_cells, "must be an integer")
     check_range("max_cells", max_cells, int(max_cells), 100, 10**6)
+    T_up = finite_scalar("plan.T", plan.T)
+    if T_up < 0.0:
+        raise InvalidInputError("plan.T", plan.T, "must be >= 0")
+    planned = rate_bound("plan.u_max", plan.u_max)
+    momentum_value("plan.momentum", plan.momentum)
+    if u_max is None:
+        u_max = planned
+    elif rate_bound("u_max", u_max) < planned:
+        raise InvalidInputError("u_max", u_max, f"must be at least the plan's u_max "
+                                                f"({planned:g} rad/s)")
     start = time.perf_counter()
-    body, u_max, T_up = plan.body, float(plan.u_max), float(plan.T)
+    body, u_max = plan.body, float(u_max)
     x0, target = np.asarray(plan.x0, dtype=float), np.asarray(plan.target, dtype=float)
     rotation = target[2] - x0[2]
     if T_up <= 0.0:
-        return LowerBound(0.0, T_up, 0.0, spacing, 0, 0.0, time.perf_counter() - start), None
+        return LowerBound(0.0, T_up, u_max, 0.0, spacing, 0, 0.0,
+                          time.perf_counter() - start), None
     q = momentum_map_coefficients(body, plan.momentum)
     low, h, counts, ci, cj = _region(x0[:2], target[:2], u_max * T_up, body.joint_ranges,
                                      spacing, int(max_cells))
@@ -314,7 +341,7 @@ def _certificate(plan, spacing, max_cells):
     multiplier = float(x[lam_plus] - x[lam_minus])
     grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)),
             "W": x[:nodes].reshape(counts), "multiplier": multiplier}
-    return LowerBound(bound, T_up, multiplier, h, int(count), violation,
+    return LowerBound(bound, T_up, u_max, multiplier, h, int(count), violation,
                       time.perf_counter() - start), grid
 
 
