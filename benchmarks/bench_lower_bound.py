@@ -7,7 +7,10 @@ signs of P0, two-switch T from 0.4 to 8 s) and the paper's dive, per case: the m
 (T − bound) / T, the grid's spacing and cells, and the bound's time. The bracket
 [bound, T] holds the global optimum whichever basin the method found.
 
-Rerun: .venv/bin/python benchmarks/bench_lower_bound.py [--cases N] [--spacing H]
+With ``--layers K`` the bound's W is piecewise linear in θ too (``lower_bound(...,
+layers=K)``); ``--cases 0`` runs the paper's dive alone.
+
+Rerun: .venv/bin/python benchmarks/bench_lower_bound.py [--cases N] [--spacing H] [--layers K]
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=None, help="only the first N peer cases")
     parser.add_argument("--spacing", type=float, default=somersault.planners.bounds.SPACING)
+    parser.add_argument("--layers", type=int, default=0)
     args = parser.parse_args()
     rows = [("paper's dive", somersault.Body.nam2003(), (-0.5, 0.0, -math.pi / 2),
              (0.0, 0.0, 2.5 * math.pi), 4.0, 70.0)]
@@ -34,7 +38,8 @@ def main() -> None:
                      momentum))
     if args.cases is not None:
         rows = rows[:args.cases + 1]
-    print(f"# {date.today()}: lower bound (spacing {args.spacing} rad) against the method's T")
+    print(f"# {date.today()}: lower bound (spacing {args.spacing} rad, {args.layers} layers) "
+          f"against the method's T")
     print("| case | T [s] | bound [s] | gap | cells x spacing [rad] | bound time [s] |")
     print("|---|---|---|---|---|---|")
     gaps, times = [], []
@@ -42,7 +47,7 @@ def main() -> None:
         plan = somersault.plan(body, x0, target, u_max=u_max, momentum=momentum,
                                method="time-optimal")
         start = time.perf_counter()
-        bound = somersault.lower_bound(plan, spacing=args.spacing)
+        bound = somersault.lower_bound(plan, spacing=args.spacing, layers=args.layers)
         elapsed = time.perf_counter() - start
         gaps.append(bound.gap)
         times.append(elapsed)

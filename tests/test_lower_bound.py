@@ -106,6 +106,64 @@ def test_the_grid_covers_the_whole_motion(method):
         assert all(tuple(cell) in kept for cell in cells)
 
 
+def _layered_condition(plan_, grid, points, thetas):
+    """1 + ∂W/∂θ' θ̇' + ∇ψW · u at its worst over the rate box, at ``points`` (n, 2) and θ'.
+
+    θ' = σθ, θ̇' = σ(γ1 + γ2 u1 + γ3 u2); W is read as the linear interpolant on
+    the triangle holding each point, linear in θ' between the two layers around it.
+    """
+    q = momentum_map_coefficients(plan_.body, plan_.momentum)
+    h, W, sign = grid["spacing"], grid["W"], grid["sign"]
+    f = (points - grid["low"]) / h
+    i, j = np.floor(f).astype(int).T
+    a, b = (f - np.floor(f)).T
+    lower = a + b <= 1.0
+    level = (thetas - grid["bottom"]) / grid["slab"]
+    k = np.floor(level).astype(int)
+    s = level - k
+
+    def value_and_gradient(layer):
+        w00, w10 = W[layer, i, j], W[layer, i + 1, j]
+        w01, w11 = W[layer, i, j + 1], W[layer, i + 1, j + 1]
+        value = np.where(lower, w00 * (1 - a - b) + w10 * a + w01 * b,
+                         w11 * (a + b - 1) + w01 * (1 - a) + w10 * (1 - b))
+        d1 = np.where(lower, w10 - w00, w11 - w01) / h
+        d2 = np.where(lower, w01 - w00, w11 - w10) / h
+        return value, d1, d2
+
+    (v0, a1, a2), (v1, b1, b2) = value_and_gradient(k), value_and_gradient(k + 1)
+    dtheta = (v1 - v0) / grid["slab"]
+    d1, d2 = (1 - s) * a1 + s * b1, (1 - s) * a2 + s * b2
+    g1, g2, g3 = (sign * g for g in gammas(q, points[:, 0], points[:, 1]))
+    u = plan_.u_max
+    return 1 + dtheta * g1 - u * (np.abs(d1 + dtheta * g2) + np.abs(d2 + dtheta * g3))
+
+
+@pytest.mark.parametrize("momentum, layers", [(70.0, 3), (-70.0, 1)])
+def test_the_layered_certificate_holds_everywhere_in_its_prisms(momentum, layers):
+    """With W piecewise linear in θ too, the condition holds on dense random points of
+    every kept prism, and the bound beats the one of a single price on the same grid."""
+    target = TARGET if momentum > 0 else (TARGET[0], TARGET[1], X0[2] - 3 * math.pi)
+    motion = plan(EXAMPLE.body(), X0, target, u_max=4.0, momentum=momentum)
+    bound, grid = _certificate(motion, 0.4, 5000, None, layers)
+    assert bound.layers == layers and grid["sign"] == math.copysign(1.0, momentum)
+    rng = np.random.default_rng(7)
+    worst = math.inf
+    for k, cells in enumerate(grid["prisms"]):
+        points = _points_in_cells({"spacing": grid["spacing"], "low": grid["low"],
+                                   "cells": cells}, 20, rng)
+        for where in (1e-9, rng.uniform(0, 1), 1 - 1e-9):  # the slab's ends and inside it
+            thetas = np.full(len(points), grid["bottom"] + (k + where) * grid["slab"])
+            worst = min(worst, _layered_condition(motion, grid, points, thetas).min())
+    assert worst >= -max(bound.violation, 0.0) - 1e-12
+    single = lower_bound(motion, spacing=0.4)
+    assert bound.spacing == single.spacing
+    assert single.T < bound.T <= plan(EXAMPLE.body(), X0, target, u_max=4.0, momentum=momentum,
+                                      method="time-optimal").T
+    # The price at the start prices rotation the way the drift turns the body.
+    assert math.copysign(1.0, bound.multiplier) == math.copysign(1.0, momentum)
+
+
 def test_the_bound_lies_below_the_fastest_motion_found(two_switch):
     """Whichever plan poses it, the bound is below the time-optimal method's T, and above
     the joints' travel time and the drift's bound."""
@@ -205,9 +263,11 @@ def test_a_long_motion_gets_a_coarser_grid_within_the_cap(two_switch):
 @pytest.mark.parametrize("field, value", [
     ("plan", (1.0, 2.0)), ("spacing", 0.0), ("spacing", -0.1), ("spacing", math.nan),
     ("spacing", 2.0), ("spacing", "0.1"), ("max_cells", 50), ("max_cells", True),
-    ("max_cells", 2.5), ("max_cells", 10**7)])
+    ("max_cells", 2.5), ("max_cells", 10**7), ("layers", -1), ("layers", 65), ("layers", 1.0),
+    ("layers", True)])
 def test_bad_input_names_its_field(two_switch, field, value):
-    arguments = {"plan": two_switch, "spacing": 0.2, "max_cells": 5000, field: value}
+    arguments = {"plan": two_switch, "spacing": 0.2, "max_cells": 5000, "layers": 0,
+                 field: value}
     with pytest.raises(InvalidInputError) as info:
         lower_bound(arguments.pop("plan"), **arguments)
     assert info.value.field == field

@@ -48,11 +48,21 @@ where rotation is cheapest: it is the lower convex envelope of T*(Δθ), not
 T* itself. On the paper's dive (1.5 somersaults, the method's T = 1.585 s)
 it proves T* >= 1.307 s; on 3.5 somersaults (3.278 s), T* >= 2.977 s
 (benchmarks/README.md lists more).
+
+With ``layers=K`` W depends on θ too, piecewise linear between K + 1 layers
+across the angles a motion can pass (:func:`_layered_certificate`): the
+price −∂W/∂θ may then change with the shape and the angle, and the
+condition ``1 + ∂W/∂θ θ̇ + ∇ψW·u >= 0`` bounds T by W(x0) − W(xf). That
+is the same verification argument in three dimensions; as K grows and h
+shrinks it approaches T* itself, at the cost of a programme about 6 K times
+as large: on the paper's dive at 0.2 rad, 1.400 s with K = 1 (4 s) and
+1.504 s with K = 4 (37 s), 5.1 % below the method's T.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -62,7 +72,7 @@ from .._namespace import public_dir
 from ..body import JOINT_LIMIT_TOLERANCE
 from .._validation import (check_plan, check_range, finite_scalar, momentum_value,
                            positive_scalar, rate_bound)
-from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients
+from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients, reaction_bound
 from ..errors import InvalidInputError, OptimizationError
 
 __all__ = ["LowerBound", "lower_bound", "SPACING", "MAX_CELLS", "CURVATURE_ALLOWANCE"]
@@ -102,12 +112,15 @@ class LowerBound:
     u_max : float
         The joint-speed bound of the request bounded (rad/s).
     multiplier : float
-        λ, the price of body rotation (s/rad) of the certificate.
+        λ, the price of body rotation (s/rad) of the certificate (with
+        layers: −∂W/∂θ at the start).
     spacing : float
         Side h of the grid's cells (rad).
     cells : int
         Cells of the grid that cover the region a motion of at most
-        ``upper`` can pass.
+        ``upper`` can pass (with layers: prisms, a cell times a slab of θ).
+    layers : int
+        0, or the slabs of θ across which W is piecewise linear.
     violation : float
         The largest amount by which the solver's answer breaks a constraint
         (dimensionless); a positive one divided the bound by 1 + violation.
@@ -121,6 +134,7 @@ class LowerBound:
     multiplier: float
     spacing: float
     cells: int
+    layers: int
     violation: float
     solve_time: float
 
@@ -141,7 +155,8 @@ class LowerBound:
                           f"u_max [rad/s]          {self.u_max:.6g}",
                           f"gap                    {100 * self.gap:.2f} %",
                           f"rotation price [s/rad] {self.multiplier:.6f}",
-                          f"grid                   {self.cells} cells of {self.spacing:.4g} rad"])
+                          f"grid                   {self.cells} cells of {self.spacing:.4g} rad"
+                          + (f", {self.layers} slabs of θ" if self.layers else "")])
 
 
 def _curvatures(q, u_max: float) -> np.ndarray:
@@ -198,6 +213,19 @@ def _region(p0, pf, reach, ranges, spacing, max_cells):
         spacing *= 1.02 * math.sqrt(np.count_nonzero(keep) / max_cells)
 
 
+def _triangles(ci, cj, counts):
+    """The two triangles of each cell (i, j), as flat node indices.
+
+    Lower-left (i, j), (i+1, j), (i, j+1) and upper-right (i+1, j+1),
+    (i, j+1), (i+1, j); each as ``(vertices, (along1, along2))`` with
+    ``along1 = (from, to)`` the nodes whose difference over h is ∂W/∂ψ1 on
+    the triangle, ``along2`` the same for ∂W/∂ψ2.
+    """
+    flat = functools.partial(np.ravel_multi_index, dims=counts)
+    a, b, c, d = flat((ci, cj)), flat((ci + 1, cj)), flat((ci, cj + 1)), flat((ci + 1, cj + 1))
+    return [((a, b, c), ((a, b), (a, c))), ((d, c, b), ((c, d), (b, d)))]
+
+
 def _barycentric(point, low, spacing, counts):
     """Node (i, j) pairs and weights of the triangle holding ``point``."""
     f = (np.asarray(point) - low) / spacing
@@ -210,7 +238,7 @@ def _barycentric(point, low, spacing, counts):
 
 
 def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
-                max_cells: int = MAX_CELLS) -> LowerBound:
+                max_cells: int = MAX_CELLS, layers: int = 0) -> LowerBound:
     """Prove a lower bound on the minimum time of ``plan``'s request.
 
     Parameters
@@ -229,6 +257,14 @@ def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
         higher bound and a larger linear programme.
     max_cells : int, default :data:`MAX_CELLS`
         Most cells of the grid, in [100, 10**6]; the spacing grows to fit.
+    layers : int, default 0
+        0: W on the shape plane and one price λ (fast). K in [1, 64]: W
+        piecewise linear in θ too, between K + 1 layers across the angles a
+        motion of at most the plan's T can pass, so that the price of
+        rotation may change with the shape and the angle: a higher bound
+        from a linear programme about 6 K times as large (on the paper's
+        dive at 0.2 rad, 1.307 s with 0 layers in 0.5 s, 1.400 s with 1 in
+        4 s, 1.504 s with 4 in 37 s, against the method's 1.585 s).
 
     Returns
     -------
@@ -238,21 +274,30 @@ def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
     ------
     InvalidInputError
         If ``plan`` is not a plan (or its T, u_max or momentum is not a
-        finite number in its range), or ``u_max``, ``spacing`` or
-        ``max_cells`` is out of its range.
+        finite number in its range), or ``u_max``, ``spacing``,
+        ``max_cells`` or ``layers`` is out of its range.
     OptimizationError
         If the linear programme is not solved.
     """
-    return _certificate(plan, spacing, max_cells, u_max)[0]
+    return _certificate(plan, spacing, max_cells, u_max, layers)[0]
 
 
-def _certificate(plan, spacing, max_cells, u_max=None):
+def _integer(field, value, low, high):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidInputError(field, value, "must be an integer")
+    return int(check_range(field, value, int(value), low, high))
+
+
+def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
     """:func:`lower_bound` and its certificate: the grid and the W and λ it proves the bound by.
 
     Returns ``(bound, grid)`` with ``grid`` a dict of ``low`` (the origin, rad),
     ``spacing`` (rad), ``cells`` (the kept cells' lower-left node indices,
     shape (2, n)), ``W`` (s, shape of the nodes) and ``multiplier`` (s/rad);
-    ``grid`` is None for a plan at its target.
+    ``grid`` is None for a plan at its target. With layers, ``W`` has shape
+    (layers + 1, nodes…) and ``grid`` also holds ``bottom`` and ``slab`` (the
+    first layer's θ' and the layers' spacing, rad), ``sign`` (θ' = sign θ)
+    and ``prisms`` (per slab, the kept cells' indices, shape (2, n)).
     """
     from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
     from scipy.sparse import coo_matrix  # noqa: PLC0415
@@ -260,9 +305,8 @@ def _certificate(plan, spacing, max_cells, u_max=None):
     check_plan("plan", plan)
     spacing = check_range("spacing", spacing, positive_scalar("spacing", spacing), 1e-3, 1.0,
                           "rad")
-    if isinstance(max_cells, bool) or not isinstance(max_cells, (int, np.integer)):
-        raise InvalidInputError("max_cells", max_cells, "must be an integer")
-    check_range("max_cells", max_cells, int(max_cells), 100, 10**6)
+    max_cells = _integer("max_cells", max_cells, 100, 10**6)
+    layers = _integer("layers", layers, 0, 64)
     T_up = finite_scalar("plan.T", plan.T)
     if T_up < 0.0:
         raise InvalidInputError("plan.T", plan.T, "must be >= 0")
@@ -278,35 +322,32 @@ def _certificate(plan, spacing, max_cells, u_max=None):
     x0, target = np.asarray(plan.x0, dtype=float), np.asarray(plan.target, dtype=float)
     rotation = target[2] - x0[2]
     if T_up <= 0.0:
-        return LowerBound(0.0, T_up, u_max, 0.0, spacing, 0, 0.0,
+        return LowerBound(0.0, T_up, u_max, 0.0, spacing, 0, layers, 0.0,
                           time.perf_counter() - start), None
     q = momentum_map_coefficients(body, plan.momentum)
     low, h, counts, ci, cj = _region(x0[:2], target[:2], u_max * T_up, body.joint_ranges,
                                      spacing, int(max_cells))
     nodes = counts[0] * counts[1]
     margin = _curvatures(q, u_max) * h * h / 4.0  # |λ| M_s R²/2 with R² = h²/2, per sign pair
-    # The two triangles of cell (i, j): lower-left (i, j), (i+1, j), (i, j+1) and upper-right
-    # (i+1, j+1), (i, j+1), (i+1, j); each as (vertices, ∂W/∂ψ1 from−to, ∂W/∂ψ2 from−to).
-    triangles = [((ci, cj), (ci + 1, cj), (ci, cj + 1)),
-                 ((ci + 1, cj + 1), (ci, cj + 1), (ci + 1, cj))]
-    gradients = [(((ci, cj), (ci + 1, cj)), ((ci, cj), (ci, cj + 1))),
-                 (((ci, cj + 1), (ci + 1, cj + 1)), ((ci + 1, cj), (ci + 1, cj + 1)))]
+    if layers:
+        return _layered_certificate(plan, q, u_max, low, h, counts, ci, cj, margin, layers,
+                                    start)
     lam_plus, lam_minus = nodes, nodes + 1
     rows, cols, vals = [], [], []
     count = ci.size
     row = 0
-    for vertices, ((a1, b1), (a2, b2)) in zip(triangles, gradients):
-        ia1, ib1 = np.ravel_multi_index(a1, counts), np.ravel_multi_index(b1, counts)
-        ia2, ib2 = np.ravel_multi_index(a2, counts), np.ravel_multi_index(b2, counts)
+    for vertices, (w1, w2) in _triangles(ci, cj, counts):
         # h_s at the three vertices (eq. 2's drift less the reaction), per sign pair: the
         # constraint holds at every vertex if it holds with h_s's largest vertex value
         # against λ+ and its smallest against λ− (one of the two is 0 at the optimum).
-        values = [gammas(q, low[0] + vi * h, low[1] + vj * h) for vi, vj in vertices]
+        values = [gammas(q, low[0] + i * h, low[1] + j * h)
+                  for i, j in (np.unravel_index(v, counts) for v in vertices)]
         for (s1, s2), e in zip(_SIGNS, margin):
             h_s = np.array([g1 - u_max * (s1 * g2 + s2 * g3) for g1, g2, g3 in values])
             index = row + np.arange(count)
             rows += [index] * 6
-            cols += [ib1, ia1, ib2, ia2, np.full(count, lam_plus), np.full(count, lam_minus)]
+            cols += [w1[1], w1[0], w2[1], w2[0], np.full(count, lam_plus),
+                     np.full(count, lam_minus)]
             k1, k2 = np.full(count, u_max * s1 / h), np.full(count, u_max * s2 / h)
             vals += [k1, -k1, k2, -k2, h_s.max(axis=0) + e, -h_s.min(axis=0) + e]
             row += count
@@ -341,8 +382,117 @@ def _certificate(plan, spacing, max_cells, u_max=None):
     multiplier = float(x[lam_plus] - x[lam_minus])
     grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)),
             "W": x[:nodes].reshape(counts), "multiplier": multiplier}
-    return LowerBound(bound, T_up, u_max, multiplier, h, int(count), violation,
+    return LowerBound(bound, T_up, u_max, multiplier, h, int(count), 0, violation,
                       time.perf_counter() - start), grid
+
+
+def _layered_certificate(plan, q, u_max, low, h, counts, ci, cj, margin, layers, start):
+    """:func:`_certificate` with W piecewise linear in θ too, between ``layers + 1`` layers.
+
+    In θ' = σθ, σ the sign of the rotation (of P0 if there is none), the price
+    λ = −∂W/∂θ' is held >= 0 at every node. On a prism (a triangle times a slab
+    of θ') λ is then linear in ψ and >= 0, ∇ψW is affine in θ', and
+    ``u s·∇ψW + λ σh_s <= 1`` holds on the whole prism if it holds at both of
+    the slab's layers with λ at each of the triangle's vertices and σh_s at
+    its largest vertex value plus the curvature margin. The layers span the
+    θ' a motion of at most T_up can pass (|θ̇| <= |P0| / I_min + u_m times
+    :func:`~somersault.dynamics.reaction_bound`, with 1 % to spare), and a prism is kept
+    if ``d(x, x0) + d(x, xf) <= T_up`` can hold in it, d the time the joints'
+    or the body's fastest rate needs between two states.
+    """
+    from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
+    from scipy.sparse import coo_matrix  # noqa: PLC0415
+
+    body, T_up = plan.body, float(plan.T)
+    x0, target = np.asarray(plan.x0, dtype=float), np.asarray(plan.target, dtype=float)
+    rotation = target[2] - x0[2]
+    sign = math.copysign(1.0, rotation if rotation != 0.0 else plan.momentum)
+    theta0, theta_f = sign * x0[2], sign * target[2]
+    rate = 1.01 * (abs(plan.momentum) / body.inertia_range[0] + u_max * reaction_bound(body))
+    bottom = 0.5 * (theta0 + theta_f - rate * T_up)
+    slab = rate * T_up / layers
+    nodes = counts[0] * counts[1]
+    centre1, centre2 = low[0] + (ci + 0.5) * h, low[1] + (cj + 0.5) * h
+    ends = ((x0[0], x0[1], theta0), (target[0], target[1], theta_f))
+
+    def travel(theta, end):  # a lower bound on the time between the prisms' centres and end
+        return np.maximum(np.maximum(abs(centre1 - end[0]), abs(centre2 - end[1])) / u_max,
+                          abs(theta - end[2]) / rate)
+
+    slack = 2.0 * max(h / (2.0 * u_max), slab / (2.0 * rate))  # centre to corner, both ends
+    rows, cols, vals, prisms = [], [], [], []
+    row = 0
+    used = np.zeros((layers + 1, nodes), dtype=bool)
+    for k in range(layers):
+        theta = bottom + (k + 0.5) * slab
+        keep = travel(theta, ends[0]) + travel(theta, ends[1]) <= T_up + slack
+        prisms.append(np.stack((ci[keep], cj[keep])))
+        n = int(np.count_nonzero(keep))
+        for vertices, (w1, w2) in _triangles(ci[keep], cj[keep], counts):
+            for v in vertices:
+                used[k, v] = used[k + 1, v] = True
+            values = [gammas(q, low[0] + i * h, low[1] + j * h)
+                      for i, j in (np.unravel_index(v, counts) for v in vertices)]
+            for (s1, s2), e in zip(_SIGNS, margin):
+                c = np.max([sign * (g1 - u_max * (s1 * g2 + s2 * g3)) for g1, g2, g3 in values],
+                           axis=0) + e
+                k1, k2 = np.full(n, u_max * s1 / h), np.full(n, u_max * s2 / h)
+                for end in (k, k + 1):
+                    for v in vertices:
+                        index = row + np.arange(n)
+                        rows += [index] * 6
+                        cols += [end * nodes + w1[1], end * nodes + w1[0],
+                                 end * nodes + w2[1], end * nodes + w2[0],
+                                 k * nodes + v, (k + 1) * nodes + v]
+                        vals += [k1, -k1, k2, -k2, c / slab, -c / slab]
+                        row += n
+    conditions = row
+    for k in range(layers):  # λ >= 0: W on layer k + 1 <= W on layer k
+        both = np.flatnonzero(used[k] & used[k + 1])
+        index = row + np.arange(both.size)
+        rows += [index, index]
+        cols += [(k + 1) * nodes + both, k * nodes + both]
+        vals += [np.ones(both.size), -np.ones(both.size)]
+        row += both.size
+    size = (layers + 1) * nodes
+    matrix = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                        shape=(row, size)).tocsr()
+    rhs = np.concatenate([np.ones(conditions), np.zeros(row - conditions)])
+
+    def weights(point, theta):  # W at (ψ, θ') as (variable, weight) pairs
+        f = (theta - bottom) / slab
+        k = min(max(int(math.floor(f)), 0), layers - 1)
+        for node, weight in _barycentric(point, low, h, counts):
+            flat = int(np.ravel_multi_index(node, counts))
+            yield k * nodes + flat, weight * (k + 1 - f)
+            yield (k + 1) * nodes + flat, weight * (f - k)
+
+    cost = np.zeros(size)
+    for index, weight in weights(x0[:2], theta0):
+        cost[index] -= weight
+    for index, weight in weights(target[:2], theta_f):
+        cost[index] += weight
+    free = used.ravel().copy()
+    free[max(weights(target[:2], theta_f), key=lambda pair: pair[1])[0]] = False  # W's constant
+    answer = linprog(cost, A_ub=matrix, b_ub=rhs,
+                     bounds=[(None, None) if f else (0.0, 0.0) for f in free], method="highs-ipm")
+    if answer.status != 0 or answer.x is None:
+        raise OptimizationError(f"the lower bound's linear programme was not solved "
+                                f"(HiGHS: {answer.message})")
+    x = np.where(free, answer.x, 0.0)
+    violation = float(np.max(matrix @ x - rhs))
+    value = float(-(cost @ x))
+    bound = value / (1.0 + violation) if violation > 0.0 else value
+    bound = max(bound, float(np.max(np.abs(target[:2] - x0[:2]))) / u_max)
+    W = x.reshape(layers + 1, *counts)
+    k = min(max(int(math.floor((theta0 - bottom) / slab)), 0), layers - 1)
+    price = sum(weight * (W[k][node] - W[k + 1][node])
+                for node, weight in _barycentric(x0[:2], low, h, counts)) / slab
+    grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)), "W": W,
+            "multiplier": float(sign * price), "bottom": bottom, "slab": slab, "sign": sign,
+            "prisms": prisms}
+    return LowerBound(bound, T_up, u_max, float(sign * price), h, sum(p.shape[1] for p in prisms),
+                      layers, violation, time.perf_counter() - start), grid
 
 
 __dir__ = public_dir(__all__)
