@@ -25,6 +25,22 @@ def two_switch():
     return plan(EXAMPLE.body(), X0, TARGET, u_max=4.0, momentum=70.0)
 
 
+def _interpolant(grid, points, W):
+    """W's linear interpolant at ``points`` (n, 2) and its gradient, from the node values
+    ``W(i, j)``: on the lower-left triangle of a point's cell where the point's coordinates
+    in the cell sum to at most 1, else on the upper-right one."""
+    h = grid["spacing"]
+    f = (points - grid["low"]) / h
+    i, j = np.floor(f).astype(int).T
+    a, b = (f - np.floor(f)).T
+    lower = a + b <= 1.0
+    w00, w10, w01, w11 = W(i, j), W(i + 1, j), W(i, j + 1), W(i + 1, j + 1)
+    value = np.where(lower, w00 * (1 - a - b) + w10 * a + w01 * b,
+                     w11 * (a + b - 1) + w01 * (1 - a) + w10 * (1 - b))
+    return (value, np.where(lower, w10 - w00, w11 - w01) / h,
+            np.where(lower, w01 - w00, w11 - w10) / h)
+
+
 def _condition(plan_, grid, points):
     """1 − λ f + ∇W · u at its worst over the rate box, at ``points`` (shape (n, 2)).
 
@@ -33,13 +49,8 @@ def _condition(plan_, grid, points):
     triangle of its cell where the cell's coordinates sum to at most 1).
     """
     q = momentum_map_coefficients(plan_.body, plan_.momentum)
-    h, W, lam = grid["spacing"], grid["W"], grid["multiplier"]
-    f = (points - grid["low"]) / h
-    i, j = np.floor(f).astype(int).T
-    a, b = (f - np.floor(f)).T
-    lower = a + b <= 1.0
-    dW1 = np.where(lower, W[i + 1, j] - W[i, j], W[i + 1, j + 1] - W[i, j + 1]) / h
-    dW2 = np.where(lower, W[i, j + 1] - W[i, j], W[i + 1, j + 1] - W[i + 1, j]) / h
+    lam = grid["multiplier"]
+    _, dW1, dW2 = _interpolant(grid, points, lambda i, j: grid["W"][i, j])
     g1, g2, g3 = gammas(q, points[:, 0], points[:, 1])
     u = plan_.u_max
     return 1.0 - lam * g1 - u * (np.abs(dW1 - lam * g2) + np.abs(dW2 - lam * g3))
@@ -78,15 +89,7 @@ def test_the_certificate_holds_everywhere_between_its_vertices(momentum, spacing
     assert math.copysign(1.0, bound.multiplier) == math.copysign(1.0, momentum)
     # The bound is the certificate's λ Δθ + W(ψ0) − W(ψf), by the same interpolation.
     ends = np.array([X0[:2], target[:2]])
-    values = []
-    for p in ends:
-        f = (p - grid["low"]) / grid["spacing"]
-        i, j = np.floor(f).astype(int)
-        a, b = f - np.floor(f)
-        W = grid["W"]
-        values.append(W[i, j] * (1 - a - b) + W[i + 1, j] * a + W[i, j + 1] * b if a + b <= 1
-                      else W[i + 1, j + 1] * (a + b - 1) + W[i, j + 1] * (1 - a)
-                      + W[i + 1, j] * (1 - b))
+    values = _interpolant(grid, ends, lambda i, j: grid["W"][i, j])[0]
     value = bound.multiplier * (target[2] - X0[2]) + values[0] - values[1]
     assert value / (1 + max(bound.violation, 0.0)) > np.max(np.abs(ends[1] - ends[0])) / 4.0
     assert bound.T == pytest.approx(value / (1 + max(bound.violation, 0.0)), rel=1e-9)
@@ -113,25 +116,12 @@ def _layered_condition(plan_, grid, points, thetas):
     the triangle holding each point, linear in θ' between the two layers around it.
     """
     q = momentum_map_coefficients(plan_.body, plan_.momentum)
-    h, W, sign = grid["spacing"], grid["W"], grid["sign"]
-    f = (points - grid["low"]) / h
-    i, j = np.floor(f).astype(int).T
-    a, b = (f - np.floor(f)).T
-    lower = a + b <= 1.0
+    W, sign = grid["W"], grid["sign"]
     level = (thetas - grid["bottom"]) / grid["slab"]
     k = np.floor(level).astype(int)
     s = level - k
-
-    def value_and_gradient(layer):
-        w00, w10 = W[layer, i, j], W[layer, i + 1, j]
-        w01, w11 = W[layer, i, j + 1], W[layer, i + 1, j + 1]
-        value = np.where(lower, w00 * (1 - a - b) + w10 * a + w01 * b,
-                         w11 * (a + b - 1) + w01 * (1 - a) + w10 * (1 - b))
-        d1 = np.where(lower, w10 - w00, w11 - w01) / h
-        d2 = np.where(lower, w01 - w00, w11 - w10) / h
-        return value, d1, d2
-
-    (v0, a1, a2), (v1, b1, b2) = value_and_gradient(k), value_and_gradient(k + 1)
+    v0, a1, a2 = _interpolant(grid, points, lambda i, j: W[k, i, j])
+    v1, b1, b2 = _interpolant(grid, points, lambda i, j: W[k + 1, i, j])
     dtheta = (v1 - v0) / grid["slab"]
     d1, d2 = (1 - s) * a1 + s * b1, (1 - s) * a2 + s * b2
     g1, g2, g3 = (sign * g for g in gammas(q, points[:, 0], points[:, 1]))

@@ -237,6 +237,32 @@ def _barycentric(point, low, spacing, counts):
     return [((i + 1, j + 1), a + b - 1.0), ((i, j + 1), 1.0 - a), ((i + 1, j), 1.0 - b)]
 
 
+def _solve(cost, matrix, rhs, free, signed, x0, target, u_max):
+    """Solve ``min cost·x, matrix x <= rhs`` (HiGHS) and read the bound it proves.
+
+    ``free`` marks the variables left free (the others are 0), ``signed`` the
+    indices of variables held >= 0. Returns ``(x, bound, violation)``: the
+    bound is −cost·x divided by 1 + the largest violation of a constraint where
+    there is one, and at least the joints' travel time at full rate (a bound
+    too, which a coarse grid may not reach).
+    """
+    from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
+
+    bounds = [(None, None) if f else (0.0, 0.0) for f in free]
+    for index in signed:
+        bounds[index] = (0.0, None)
+    answer = linprog(cost, A_ub=matrix, b_ub=rhs, bounds=bounds, method="highs-ipm")
+    if answer.status != 0 or answer.x is None:
+        raise OptimizationError(f"the lower bound's linear programme was not solved "
+                                f"(HiGHS: {answer.message})")
+    x = np.where(free, answer.x, 0.0)
+    x[list(signed)] = answer.x[list(signed)]
+    violation = float(np.max(matrix @ x - rhs))
+    value = float(-(cost @ x))
+    bound = value / (1.0 + violation) if violation > 0.0 else value
+    return x, max(bound, float(np.max(np.abs(target[:2] - x0[:2]))) / u_max), violation
+
+
 def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
                 max_cells: int = MAX_CELLS, layers: int = 0) -> LowerBound:
     """Prove a lower bound on the minimum time of ``plan``'s request.
@@ -299,8 +325,7 @@ def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
     first layer's θ' and the layers' spacing, rad), ``sign`` (θ' = sign θ)
     and ``prisms`` (per slab, the kept cells' indices, shape (2, n)).
     """
-    from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
-    from scipy.sparse import coo_matrix  # noqa: PLC0415
+    from scipy.sparse import coo_matrix  # noqa: PLC0415  (imported when used)
 
     check_plan("plan", plan)
     spacing = check_range("spacing", spacing, positive_scalar("spacing", spacing), 1e-3, 1.0,
@@ -355,30 +380,17 @@ def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
                         shape=(row, nodes + 2)).tocsr()
     rhs = np.ones(row)
     # Maximise λ Δθ + W(ψ0) − W(ψf) (linprog minimises); W is fixed to 0 at ψf's first node
-    # (W is defined up to a constant) and nodes outside every kept cell to 0 (unused).
+    # (W is defined up to a constant).
     cost = np.zeros(nodes + 2)
     for (node, weight) in _barycentric(x0[:2], low, h, counts):
         cost[np.ravel_multi_index(node, counts)] -= weight
     for (node, weight) in _barycentric(target[:2], low, h, counts):
         cost[np.ravel_multi_index(node, counts)] += weight
     cost[lam_plus], cost[lam_minus] = -rotation, rotation
-    used = np.zeros(nodes + 2, dtype=bool)
-    used[matrix.indices] = True
-    anchor = np.ravel_multi_index(_barycentric(target[:2], low, h, counts)[0][0], counts)
-    bounds = [(None, None) if used[k] and k != anchor else (0.0, 0.0) for k in range(nodes)]
-    bounds += [(0.0, None), (0.0, None)]
-    answer = linprog(cost, A_ub=matrix, b_ub=rhs, bounds=bounds, method="highs-ipm")
-    if answer.status != 0 or answer.x is None:
-        raise OptimizationError(f"the lower bound's linear programme was not solved "
-                                f"(HiGHS: {answer.message})")
-    x = answer.x
-    x[~used] = 0.0
-    x[anchor] = 0.0
-    violation = float(np.max(matrix @ x - rhs))
-    value = float(-(cost @ x))
-    bound = value / (1.0 + violation) if violation > 0.0 else value
-    # The joints' travel at full rate is a bound too, which a coarse grid may not reach.
-    bound = max(bound, float(np.max(np.abs(target[:2] - x0[:2]))) / u_max)
+    free = np.zeros(nodes + 2, dtype=bool)
+    free[matrix.indices] = True  # nodes outside every kept cell are fixed (unused)
+    free[np.ravel_multi_index(_barycentric(target[:2], low, h, counts)[0][0], counts)] = False
+    x, bound, violation = _solve(cost, matrix, rhs, free, (nodes, nodes + 1), x0, target, u_max)
     multiplier = float(x[lam_plus] - x[lam_minus])
     grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)),
             "W": x[:nodes].reshape(counts), "multiplier": multiplier}
@@ -400,8 +412,7 @@ def _layered_certificate(plan, q, u_max, low, h, counts, ci, cj, margin, layers,
     if ``d(x, x0) + d(x, xf) <= T_up`` can hold in it, d the time the joints'
     or the body's fastest rate needs between two states.
     """
-    from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
-    from scipy.sparse import coo_matrix  # noqa: PLC0415
+    from scipy.sparse import coo_matrix  # noqa: PLC0415  (imported when used)
 
     body, T_up = plan.body, float(plan.T)
     x0, target = np.asarray(plan.x0, dtype=float), np.asarray(plan.target, dtype=float)
@@ -474,16 +485,7 @@ def _layered_certificate(plan, q, u_max, low, h, counts, ci, cj, margin, layers,
         cost[index] += weight
     free = used.ravel().copy()
     free[max(weights(target[:2], theta_f), key=lambda pair: pair[1])[0]] = False  # W's constant
-    answer = linprog(cost, A_ub=matrix, b_ub=rhs,
-                     bounds=[(None, None) if f else (0.0, 0.0) for f in free], method="highs-ipm")
-    if answer.status != 0 or answer.x is None:
-        raise OptimizationError(f"the lower bound's linear programme was not solved "
-                                f"(HiGHS: {answer.message})")
-    x = np.where(free, answer.x, 0.0)
-    violation = float(np.max(matrix @ x - rhs))
-    value = float(-(cost @ x))
-    bound = value / (1.0 + violation) if violation > 0.0 else value
-    bound = max(bound, float(np.max(np.abs(target[:2] - x0[:2]))) / u_max)
+    x, bound, violation = _solve(cost, matrix, rhs, free, (), x0, target, u_max)
     W = x.reshape(layers + 1, *counts)
     k = min(max(int(math.floor((theta0 - bottom) / slab)), 0), layers - 1)
     price = sum(weight * (W[k][node] - W[k + 1][node])
