@@ -93,8 +93,10 @@ proven."""
 CURVATURE_ALLOWANCE = 1.1
 """Factor on the largest curvature of h_s found on the 1° grid: the true
 maximum between the samples is higher by the third derivative times the
-spacing, a fraction of a percent on the bodies of the tests (halving the
-spacing moves it by less than 0.1 %); 10 % covers that with room."""
+spacing. Sampling down to 0.01° raised it by at most 0.01 % on the peer
+benchmark's random bodies and 0.54 % on extreme ones (smallest over largest
+inertia down to 5e-4; the sharpest peaks lie at ψ = 0 or π, on the grid);
+10 % covers that with room."""
 
 
 @dataclasses.dataclass(frozen=True)
