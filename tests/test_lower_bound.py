@@ -146,6 +146,10 @@ def test_the_layered_certificate_holds_everywhere_in_its_prisms(momentum, layers
             thetas = np.full(len(points), grid["bottom"] + (k + where) * grid["slab"])
             worst = min(worst, _layered_condition(motion, grid, points, thetas).min())
     assert worst >= -max(bound.violation, 0.0) - 1e-12
+    # The argument needs the price −∂W/∂θ' >= 0 exactly at every node of a kept prism.
+    for k, (i, j) in enumerate(grid["prisms"]):
+        for di, dj in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            assert np.all(grid["W"][k + 1, i + di, j + dj] <= grid["W"][k, i + di, j + dj])
     single = lower_bound(motion, spacing=0.4)
     assert bound.spacing == single.spacing
     assert single.T < bound.T <= plan(EXAMPLE.body(), X0, target, u_max=4.0, momentum=momentum,

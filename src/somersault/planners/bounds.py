@@ -53,8 +53,8 @@ With ``layers=K`` W depends on θ too, piecewise linear between K + 1 layers
 across the angles a motion can pass (:func:`_layered_certificate`): the
 price −∂W/∂θ may then change with the shape and the angle, and the
 condition ``1 + ∂W/∂θ θ̇ + ∇ψW·u >= 0`` bounds T by W(x0) − W(xf). That
-is the same verification argument in three dimensions; as K grows and h
-shrinks it approaches T* itself, at the cost of a programme about 6 K times
+is the same verification argument in three dimensions (with −∂W/∂θ held
+>= 0); the bound rises with K, at the cost of a programme about 6 K times
 as large: on the paper's dive at 0.2 rad, 1.400 s with K = 1 (4 s) and
 1.504 s with K = 4 (37 s), 5.1 % below the method's T.
 """
@@ -239,14 +239,16 @@ def _barycentric(point, low, spacing, counts):
     return [((i + 1, j + 1), a + b - 1.0), ((i, j + 1), 1.0 - a), ((i + 1, j), 1.0 - b)]
 
 
-def _solve(cost, matrix, rhs, free, signed, x0, target, u_max):
+def _solve(cost, matrix, rhs, free, signed, x0, target, u_max, project=None):
     """Solve ``min cost·x, matrix x <= rhs`` (HiGHS) and read the bound it proves.
 
     ``free`` marks the variables left free (the others are 0), ``signed`` the
-    indices of variables held >= 0. Returns ``(x, bound, violation)``: the
-    bound is −cost·x divided by 1 + the largest violation of a constraint where
-    there is one, and at least the joints' travel time at full rate (a bound
-    too, which a coarse grid may not reach).
+    indices of variables held >= 0; ``project(x)``, if given, makes the
+    solver's x meet exactly the constraints that the violation below cannot
+    stand for. Returns ``(x, bound, violation)``: the bound is −cost·x divided
+    by 1 + the largest violation of a constraint where there is one, and at
+    least the joints' travel time at full rate (a bound too, which a coarse
+    grid may not reach).
     """
     from scipy.optimize import linprog  # noqa: PLC0415  (imported when used)
 
@@ -259,6 +261,8 @@ def _solve(cost, matrix, rhs, free, signed, x0, target, u_max):
                                 f"(HiGHS: {answer.message})")
     x = np.where(free, answer.x, 0.0)
     x[list(signed)] = answer.x[list(signed)]
+    if project is not None:
+        project(x)
     violation = float(np.max(matrix @ x - rhs))
     value = float(-(cost @ x))
     bound = value / (1.0 + violation) if violation > 0.0 else value
@@ -487,7 +491,14 @@ def _layered_certificate(plan, q, u_max, low, h, counts, ci, cj, margin, layers,
         cost[index] += weight
     free = used.ravel().copy()
     free[max(weights(target[:2], theta_f), key=lambda pair: pair[1])[0]] = False  # W's constant
-    x, bound, violation = _solve(cost, matrix, rhs, free, (), x0, target, u_max)
+
+    def signed_prices(x):  # λ >= 0 exactly: the solver may leave W on layer k + 1 a hair above
+        layered = x.reshape(layers + 1, nodes)  # layer k, which 1 + v does not cover
+        for k in range(layers):
+            both = used[k] & used[k + 1]
+            layered[k + 1, both] = np.minimum(layered[k + 1, both], layered[k, both])
+
+    x, bound, violation = _solve(cost, matrix, rhs, free, (), x0, target, u_max, signed_prices)
     W = x.reshape(layers + 1, *counts)
     k = min(max(int(math.floor((theta0 - bottom) / slab)), 0), layers - 1)
     price = sum(weight * (W[k][node] - W[k + 1][node])
