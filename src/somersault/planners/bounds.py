@@ -70,8 +70,8 @@ import numpy as np
 
 from .._namespace import public_dir
 from ..body import JOINT_LIMIT_TOLERANCE
-from .._validation import (check_plan, check_range, finite_scalar, momentum_value,
-                           positive_scalar, rate_bound)
+from .._validation import (check_plan, check_range, finite_scalar, integer_option,
+                           momentum_value, positive_scalar, rate_bound)
 from ..dynamics import gamma_gradients, gammas, momentum_map_coefficients, reaction_bound
 from ..errors import InvalidInputError, OptimizationError
 
@@ -314,12 +314,6 @@ def lower_bound(plan, *, u_max: float | None = None, spacing: float = SPACING,
     return _certificate(plan, spacing, max_cells, u_max, layers)[0]
 
 
-def _integer(field, value, low, high):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidInputError(field, value, "must be an integer")
-    return int(check_range(field, value, int(value), low, high))
-
-
 def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
     """:func:`lower_bound` and its certificate: the grid and the W and λ it proves the bound by.
 
@@ -336,8 +330,8 @@ def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
     check_plan("plan", plan)
     spacing = check_range("spacing", spacing, positive_scalar("spacing", spacing), 1e-3, 1.0,
                           "rad")
-    max_cells = _integer("max_cells", max_cells, 100, 10**6)
-    layers = _integer("layers", layers, 0, 64)
+    max_cells = integer_option("max_cells", max_cells, 100, 10**6)
+    layers = integer_option("layers", layers, 0, 64)
     T_up = finite_scalar("plan.T", plan.T)
     if T_up < 0.0:
         raise InvalidInputError("plan.T", plan.T, "must be >= 0")
@@ -357,7 +351,7 @@ def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
                           time.perf_counter() - start), None
     q = momentum_map_coefficients(body, plan.momentum)
     low, h, counts, ci, cj = _region(x0[:2], target[:2], u_max * T_up, body.joint_ranges,
-                                     spacing, int(max_cells))
+                                     spacing, max_cells)
     nodes = counts[0] * counts[1]
     margin = _curvatures(q, u_max) * h * h / 4.0  # |λ| M_s R²/2 with R² = h²/2, per sign pair
     if layers:
@@ -388,14 +382,15 @@ def _certificate(plan, spacing, max_cells, u_max=None, layers=0):
     # Maximise λ Δθ + W(ψ0) − W(ψf) (linprog minimises); W is fixed to 0 at ψf's first node
     # (W is defined up to a constant).
     cost = np.zeros(nodes + 2)
+    end = _barycentric(target[:2], low, h, counts)
     for (node, weight) in _barycentric(x0[:2], low, h, counts):
         cost[np.ravel_multi_index(node, counts)] -= weight
-    for (node, weight) in _barycentric(target[:2], low, h, counts):
+    for (node, weight) in end:
         cost[np.ravel_multi_index(node, counts)] += weight
     cost[lam_plus], cost[lam_minus] = -rotation, rotation
     free = np.zeros(nodes + 2, dtype=bool)
     free[matrix.indices] = True  # nodes outside every kept cell are fixed (unused)
-    free[np.ravel_multi_index(_barycentric(target[:2], low, h, counts)[0][0], counts)] = False
+    free[np.ravel_multi_index(end[0][0], counts)] = False
     x, bound, violation = _solve(cost, matrix, rhs, free, (nodes, nodes + 1), x0, target, u_max)
     multiplier = float(x[lam_plus] - x[lam_minus])
     grid = {"low": low, "spacing": h, "cells": np.stack((ci, cj)),
