@@ -152,39 +152,44 @@ def test_verify_ends_in_pass_or_fail(capsys):
     assert json.loads(capsys.readouterr().out)["passed"] is False
 
 
-UNCERTIFIED_BODY = """M = 51.292094184486714
-m1 = 8.187082041216497
-m2 = 13.314533685162695
-l1 = 0.628561063000872
-l2 = 0.8223265880140317
-r = 0.1250794767343793
-J = 1.6506889086397702
-J1 = 0.1954338715457485
-J2 = 0.34460040668013
+UNCERTIFIED_BODY = """M = 59.846405550421096
+m1 = 8.21939221850392
+m2 = 8.510844566512436
+l1 = 0.6138504155981076
+l2 = 0.6314127284782403
+r = 0.16516705258453726
+J = 2.0133968335764223
+J1 = 0.19905815636384358
+J2 = 0.0
 """
 
 
 def test_a_time_optimal_answer_that_pontryagin_does_not_certify_says_so(tmp_path, capsys):
-    """A motion whose switches accumulate (benchmarks/bench_time_optimal_peer.py, 1.1 turns).
+    """A motion that rests tucked for a third of its flight (bench_time_optimal_peer.py, 2.7 turns).
 
-    Its sign condition fails by about 1e-3 (tolerance 1e-5): it lands,
+    The law's refinement of its rest does not converge, and on the
+    piecewise constant rates of the structured refinement the switch and
+    singular-arc residuals are about 3e-4 (tolerance 1e-5): it lands,
     uncertified.
     """
     body = tmp_path / "body.toml"
     body.write_text(UNCERTIFIED_BODY)
-    argv = ["plan", "--body", str(body), "--momentum", "-27.233583607050683",
-            "--u-max", "5.371781733394522",
-            "--x0", "0.2404370780332412", "-0.9457472097415998", "2.7781359686013554",
-            "--target", "-0.34572752692746045", "-0.9595405656278322", "-4.107077777182419",
+    argv = ["plan", "--body", str(body), "--momentum", "26.381140156262184",
+            "--u-max", "2.9537350253306687",
+            "--x0", "-0.7121865118058228", "0.3350578183704629", "3.1036870681007285",
+            "--target", "-0.8681794085459418", "-0.8252832592793868", "19.976377186727213",
             "--method", "time-optimal", "--json", "--quiet"]
     assert main(argv) == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert data["optimality_certified"] is False and data["pontryagin"]["holds"] is False
-    assert data["pontryagin"]["failures"]["sign_violation"] > data["pontryagin"]["tolerance"]
+    failures = data["pontryagin"]["failures"]
+    assert failures and all(value > data["pontryagin"]["tolerance"]
+                            for value in failures.values())
     assert max(map(abs, data["final_error"])) <= 1e-7
     assert captured.err.startswith("somersault: warning: the time-optimal motion lands, but")
-    assert f"(sign violation {data['pontryagin']['sign_violation']:.1e})" in captured.err
+    for name, value in failures.items():
+        assert f"{name.replace('_', ' ')} {value:.1e}" in captured.err
     assert captured.err.count("\n") == 1
     assert main(["plan", *PAPER, "--method", "time-optimal", "--json", "--quiet"]) == 0
     captured = capsys.readouterr()

@@ -30,8 +30,8 @@ def _plan(case, **options):
 
 
 def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails():
-    repaired = _plan(SHORT_ARC, repairs=3)
-    as_read = _plan(SHORT_ARC)  # no repairs (the default)
+    repaired = _plan(SHORT_ARC)  # two rounds of repairs (the default)
+    as_read = _plan(SHORT_ARC, repairs=0)
     check = as_read.pontryagin
     # The structure read off the grid: every condition holds but the sign condition,
     # broken on a bang arc where a short arc of the other bound belongs.
@@ -51,6 +51,95 @@ def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails():
     error = simulate(SHORT_ARC["body"], SHORT_ARC["x0"], repaired,
                      momentum=SHORT_ARC["momentum"]).final_error
     assert np.max(np.abs(error)) <= 1e-8
+
+
+# Another, rounded: 1.1 somersault-equivalents in 2.4 s, with many joint cycles.
+SHORT_SINGULAR = dict(
+    body=Body(M=51.29, m1=8.187, m2=13.31, l1=0.6286, l2=0.8223, r=0.1251, J=1.651, J1=0.1954,
+              J2=0.3446),
+    x0=(0.2404, -0.9457, 2.7781), target=(-0.3457, -0.9595, -4.1071), u_max=5.372,
+    momentum=-27.23)
+
+
+def _switches(plan, joint):
+    """Times at which ``joint`` switches between its two bounds, the other joint on one bound."""
+    return [after.t_start for before, after in zip(plan.arcs, plan.arcs[1:])
+            if {before.kind[joint], after.kind[joint]} == {"+", "-"}
+            and before.kind[1 - joint] == after.kind[1 - joint] in ("+", "-")]
+
+
+def test_a_singular_arc_the_grid_read_as_a_switch_is_inserted_there():
+    """The grid reads a singular arc shorter than three intervals as a switch.
+
+    The check then finds the joint's switching function of the wrong sign
+    just before and just after that switch; with a singular arc inserted
+    there and refined, the motion is faster and certified.
+    """
+    case = SHORT_SINGULAR
+    as_read = _plan(case, repairs=0)
+    repaired = _plan(case)
+    check = as_read.pontryagin
+    assert not check.holds and set(check.failures) == {"sign_violation"}
+    # Some switch has violations of its joint on both sides.
+    straddled = []
+    for joint in (0, 1):
+        times = [t for t, j, _ in check.sign_violations if j == joint]
+        straddled += [(ts, joint) for ts in _switches(as_read, joint)
+                      if any(ts - 0.05 < t < ts for t in times)
+                      and any(ts < t < ts + 0.05 for t in times)]
+    assert straddled
+    assert repaired.pontryagin.holds and repaired.singular_arcs == "law"
+    assert repaired.T < as_read.T
+    assert "singular arcs at switches" in repaired.refinement_status
+    for ts, joint in straddled:  # each straddled switch is now a singular arc of its joint
+        assert any(arc.kind[joint] == "singular" and arc.t_start - 0.02 < ts < arc.t_end + 0.02
+                   for arc in repaired.arcs)
+        assert not any(abs(t - ts) < 1e-3 for t in _switches(repaired, joint))
+    error = simulate(case["body"], case["x0"], repaired, momentum=case["momentum"]).final_error
+    assert np.max(np.abs(error)) <= 1e-8
+
+
+def _refined(kinds, durations):
+    from somersault.planners.time_optimal.refinement import Refined
+
+    return Refined(durations=np.array(durations, float), kinds=tuple(kinds), status="",
+                   terminal_multipliers=np.zeros(3), entry_multipliers=np.zeros(0),
+                   solve_time=0.0, singular="law", controls=(None,) * len(kinds))
+
+
+def test_a_singular_arc_is_inserted_over_the_wrong_signed_stretch_around_a_switch():
+    from somersault.planners.time_optimal.pipeline import _with_singular_arcs
+
+    refined = _refined([("+", "-"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
+    # Worst samples 0.1 s before and 0.05 s after the switch of joint 2 at t = 1.
+    structure = _with_singular_arcs(refined, [(0.9, 1), (1.05, 1)])
+    kinds = [kind for kind, _ in structure]
+    assert kinds == [("+", "-"), ("+", "S"), ("+", "+"), ("-", "+")]
+    np.testing.assert_allclose([d for _, d in structure], [0.925, 0.15, 0.925, 1.0],
+                               rtol=1e-12)
+    # One side only: twice its distance; the nearer switch of the arc (at t = 2 for joint 1).
+    structure = _with_singular_arcs(refined, [(1.9, 0)])
+    assert [kind for kind, _ in structure] == [("+", "-"), ("+", "+"), ("S", "+"), ("-", "+")]
+    np.testing.assert_allclose([d for _, d in structure], [1.0, 0.9, 0.2, 0.9], rtol=1e-12)
+    # Never more than a quarter of either neighbour.
+    structure = _with_singular_arcs(refined, [(0.1, 1), (1.9, 1)])
+    np.testing.assert_allclose([d for _, d in structure], [0.75, 0.5, 0.75, 1.0], rtol=1e-12)
+
+
+def test_no_singular_arc_where_the_other_joint_also_switches_and_collapsed_arcs_go():
+    from somersault.planners.time_optimal.pipeline import COLLAPSED, _with_singular_arcs
+
+    both = _refined([("+", "-"), ("-", "+")], [1.0, 1.0])
+    assert _with_singular_arcs(both, [(0.9, 1), (1.1, 1)]) is None
+    singular = _refined([("S", "-"), ("-", "-")], [1.0, 1.0])  # not between two bounds
+    assert _with_singular_arcs(singular, [(1.1, 0)]) is None
+    # A collapsed arc goes and its neighbours merge, even with nothing to insert.
+    collapsed = _refined([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 0.5 * COLLAPSED, 1.0])
+    structure = _with_singular_arcs(collapsed, [])
+    assert [kind for kind, _ in structure] == [("+", "-")]
+    np.testing.assert_allclose(structure[0][1], 2.0, rtol=1e-12)  # its length is dropped too
+    kept = _refined([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 4 * COLLAPSED, 1.0])
+    assert _with_singular_arcs(kept, []) is None
 
 
 @pytest.mark.parametrize("repairs", [-1, 21, 1.5, "3", True])

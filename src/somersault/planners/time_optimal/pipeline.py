@@ -87,7 +87,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                       target: tuple[float, float, float], *, u_max: float, momentum: float,
                       modulo_2pi: bool = False, intervals: int = 8,
                       fine_intervals: int = 120, seed: int = 0,
-                      repairs: int = 0) -> TimeOptimalPlan:
+                      repairs: int = 2) -> TimeOptimalPlan:
     """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
 
     Parameters
@@ -106,21 +106,22 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         Seed of its random initial guesses, >= 0.
     repairs : int
         Rounds of arcs inserted where the Pontryagin check finds the sign
-        condition broken (default 0; 0 to 20). Structure detection reads
-        the arcs off a grid and misses those shorter than about an interval
-        (a joint switching away and back inside one): the refined motion
-        then has bang arcs on which a joint's switching function takes the
-        wrong sign (:attr:`PontryaginCheck.sign_violations`), and an arc of
-        the other bound inserted there shortens it (to first order, by
-        2·u_max·|σ_j| times the arc's length). A round inserts one arc per such
-        bang arc and joint (or, once that fails, at the worst place alone),
-        refines, and is kept only if the motion lands and is faster. Each
-        round costs a refinement and a check, and a chattering junction
-        (switches accumulating at a point) asks for ever more, ever shorter
-        arcs: on the 30 cases of the peer benchmark, three rounds inserted
-        arcs on 11 and certified one of them, and on the 21 of
-        ``bench_time_optimal.py`` they made 3 somersaults at P0 −160 take
-        14.0 s instead of 3.0 s (benchmarks/README.md).
+        condition broken (default 2; 0 to 20; :func:`_repaired`). Structure
+        detection reads the arcs off a grid and misses those shorter than
+        about three intervals: a short singular arc read as a switch leaves
+        the joint's switching function of the wrong sign on both sides of
+        that switch, and a joint switching away and back inside an interval
+        leaves it of the wrong sign inside a bang arc
+        (:attr:`PontryaginCheck.sign_violations`). A round inserts singular
+        arcs at such switches, or else arcs of the other bound at such
+        places (which shorten the motion, to first order, by 2·u_max·|σ_j|
+        times their length), refines, and is kept only if the motion lands
+        and is faster or certified. A round costs one to three refinements
+        and checks, and only where the check fails: on the peer benchmark's
+        30 cases, two rounds certify 10 of the 11 motions read off the grid
+        uncertified (benchmarks/README.md). A chattering junction (switches
+        accumulating at a point) asks for ever more, ever shorter arcs, so
+        more rounds seldom help.
 
     Raises
     ------
@@ -207,6 +208,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     coarse_in_request_units = _in_request_units(coarse, scale)
     failures: list[str] = []
     slower = None  # the best motion that lands but is slower than its transcription
+    repaired = None  # a slower one repaired to no slower than it, but not certified
     for attempt in range(2):
         # Attempt 2 reads the structure off a grid twice as fine, for arcs
         # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
@@ -226,18 +228,30 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                 continue
             # A grid can only be slower than the exact answer: a refinement
             # slower than its own transcription has the wrong structure.
+            within = candidate.T <= transcription.T * (1.0 + 1e-6)
+            check = None  # a plan with piecewise singular rates: computed when asked for
+            if working_refined.singular == "law":
+                candidate, working_refined, check = _repaired(
+                    body, model, candidate, working_refined, u_work, p_work, scale, repairs)
             if candidate.T <= transcription.T * (1.0 + 1e-6):
-                return _certified(body, model, candidate, working_refined, u_work, p_work, scale,
-                                  start, explored, repairs)
+                if repaired is not None and repaired[0].T < candidate.T * (1.0 - 1e-9):
+                    return _finished(*repaired, start, explored)
+                if within or check.holds:
+                    return _finished(candidate, check, start, explored)
+                # A wrong structure repaired but not certified: the next
+                # reading of the grid may be both, so it is kept in reserve.
+                repaired = (candidate, check)
+                continue
             if slower is None or candidate.T < slower[0].T:
-                slower = (candidate, working_refined)
-            failures.append(f"the refined motion ({refined.singular} on singular arcs, T = "
-                            f"{candidate.T:.9g} s) is slower than its transcription "
+                slower = (candidate, check)
+            failures.append(f"the refined motion ({working_refined.singular} on singular arcs, "
+                            f"T = {candidate.T:.9g} s) is slower than its transcription "
                             f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                             f"intervals)")
+    if repaired is not None:
+        return _finished(*repaired, start, explored)
     if slower is not None and slower[0].T <= slower[0].transcription.T * (1.0 + SLOWER_TOLERANCE):
-        return _certified(body, model, *slower, u_work, p_work, scale, start, explored,
-                          repairs)
+        return _finished(*slower, start, explored)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
@@ -246,49 +260,156 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
 INSERTED = 1e-4
 """s (working problem): the initial length of an inserted arc (the refinement sets it)."""
 
+INSERTION_ITERATIONS = 200
+"""IPOPT's iterations in the refinement of a structure with inserted arcs.
 
-def _certified(body, model, plan, refined, u_work, p_work, scale, start, basins, repairs):
-    """The plan, with arcs inserted where the Pontryagin check asks (``repairs`` rounds).
+It starts off the end conditions (an inserted singular arc does not begin
+on its curve g = 0, and every later arc moves): on the peer benchmark's long
+motions it needs up to about 150 iterations, against
+:data:`~.refinement.MAX_ITERATIONS` from a grid's durations."""
 
-    ``refined`` is the working problem's refinement of ``plan``; ``basins``
-    the plan's :attr:`~TimeOptimalPlan.basins`. With repairs, the check of
-    the returned plan is its :attr:`~TimeOptimalPlan.pontryagin`; without
-    (or on a plan with piecewise singular rates, where there is nothing to
-    insert into) it is computed when first asked for.
+
+def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
+    """(plan, refinement, check): the plan with the arcs inserted that its Pontryagin check wants.
+
+    ``refined`` is the working problem's refinement of ``plan`` (on the
+    singular-arc law). Up to ``repairs`` rounds, while the check fails; each
+    round tries, in turn, until one is kept (:func:`_kept`: it lands, and it
+    is faster by more than 1e-9 relative or, no slower than that, certified):
+
+    1. the collapsed arcs dropped and singular arcs inserted at the switches
+       the sign condition fails around (:func:`_with_singular_arcs`);
+    2. an arc of the other bound inside each bang arc where it fails, then
+       at the worst place alone (:func:`_inserted`).
+
+    A round of which none is kept ends the repairs. ``check`` is the
+    returned plan's.
     """
-    if not repairs or refined.singular != "law":
-        return dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
     check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
-    rounds, every, inserted, status = 0, True, 0, plan.refinement_status
-    while rounds < repairs and not check.holds and check.sign_violations:
-        rounds += 1
-        places = check.sign_violations if every else check.sign_violations[:1]
-        structure = _inserted(refined, [(t * scale, joint) for t, joint, _ in places])
-        try:
-            working = refine(body, plan.x0, plan.target, structure, u_max=u_work,
-                             momentum=p_work)
-            candidate, error = _landed(body, model, _in_request_units(working, scale),
-                                       plan.x0, plan.target, plan.u_max, plan.momentum,
-                                       plan.turns, plan.transcription, plan.coarse_transcription)
-            better = candidate.T < plan.T and _rejection(candidate, error, working) is None
-        except OptimizationError:
-            better = False
-        if not better:
-            if every and len(places) > 1:  # then one at a time, the worst first
-                every = False
-                continue
+    status, done = plan.refinement_status, []
+    for _ in range(repairs):
+        if check.holds:
             break
-        logger.info("time-optimal: %d arc(s) inserted where the sign condition fails shorten "
-                    "T by %.2e s", len(places), plan.T - candidate.T)
-        inserted += len(places)
-        candidate = dataclasses.replace(candidate, refinement_status=(
-            f"{status}; then {inserted} arc(s) inserted where Pontryagin's sign condition "
-            f"failed, refined: {candidate.refinement_status}"))
-        plan, refined = candidate, working
-        check = pontryagin_check(plan, plan.terminal_multipliers, plan.entry_multipliers)
+        places = [(t * scale, joint) for t, joint, _ in check.sign_violations]
+        attempts = [("singular arcs at switches (collapsed arcs dropped)",
+                     _with_singular_arcs(refined, places)),
+                    (f"{len(places)} arc(s) of the other bound", _inserted(refined, places)),
+                    ("1 arc of the other bound", _inserted(refined, places[:1]))]
+        for what, structure in attempts[:1 + min(len(places), 2)]:
+            kept = None if structure is None else _kept(body, model, plan, structure, u_work,
+                                                        p_work, scale)
+            if kept is not None:
+                break
+        else:
+            break
+        logger.info("time-optimal: %s inserted where the sign condition fails: T %.2e s "
+                    "shorter", what, plan.T - kept[0].T)
+        plan, refined, check = kept
+        done.append(what)
+        plan = dataclasses.replace(plan, refinement_status=(
+            f"{status}; then {', then '.join(done)} inserted where Pontryagin's sign condition "
+            f"failed, refined: {plan.refinement_status}"))
+    return plan, refined, check
+
+
+def _finished(plan, check, start: float, basins):
+    """The plan returned: its solve time, its :attr:`~TimeOptimalPlan.basins` and its check.
+
+    ``check`` None (a plan with piecewise singular rates) leaves the check to
+    be computed when first asked for.
+    """
     plan = dataclasses.replace(plan, solve_time=time.perf_counter() - start, basins=basins)
-    plan.__dict__["pontryagin"] = check  # the cached property's value
+    if check is not None:
+        plan.__dict__["pontryagin"] = check  # the cached property's value
     return plan
+
+
+def _kept(body, model, plan, structure, u_work, p_work, scale):
+    """(plan, refinement, check) of ``structure`` refined, or None if it is not kept.
+
+    Kept if it lands (:func:`_rejection`) and is faster than ``plan`` by more
+    than 1e-9 relative (the refinement's tolerance), or no slower than that
+    and certified.
+    """
+    try:
+        working = refine(body, plan.x0, plan.target, structure, u_max=u_work, momentum=p_work,
+                         max_iterations=INSERTION_ITERATIONS)
+        candidate, error = _landed(body, model, _in_request_units(working, scale), plan.x0,
+                                   plan.target, plan.u_max, plan.momentum, plan.turns,
+                                   plan.transcription, plan.coarse_transcription)
+    except OptimizationError:
+        return None
+    if _rejection(candidate, error, working) is not None or candidate.T > plan.T * (1 + 1e-9):
+        return None
+    check = pontryagin_check(candidate, candidate.terminal_multipliers,
+                             candidate.entry_multipliers)
+    if candidate.T < plan.T * (1 - 1e-9) or check.holds:
+        return candidate, working, check
+    return None
+
+
+COLLAPSED = 1e-8
+"""Relative to T: an arc the refinement shrank to this length or less is dropped before a repair.
+
+IPOPT keeps a duration at its bound 0 about 1e-11 of T inside it. Such an
+arc is no part of the motion, but its conditions remain: a collapsed
+singular arc still holds its point on the curve g = 0, which the motion's
+optimum need not meet, and the Pontryagin check then counts it as two switches."""
+
+
+def _with_singular_arcs(refined, places):
+    """The refined structure repaired: collapsed arcs dropped, singular arcs inserted.
+
+    Arcs of at most :data:`COLLAPSED` of T are dropped (and their neighbours
+    merged where they match). ``places`` are where the check's
+    :attr:`~PontryaginCheck.sign_violations` lie, (t in the working
+    problem's s, joint). A violation of joint j on a bang arc next to a switch of
+    joint j between its two bounds, with the other joint on the same bound
+    on both sides, asks for a singular arc of joint j at that switch (the
+    nearer one if the arc has two). Its initial length is the sum of the
+    distances from the switch to the worst samples on either side (twice the
+    one if only one side fails): the wrong-signed stretch the arc replaces.
+    It is taken half from each neighbour, at most a quarter of either. None
+    if there is nothing to drop and no violation lies next to such a switch.
+    """
+    total = float(np.sum(refined.durations))
+    kept = [[kinds, float(duration)] for kinds, duration in zip(refined.kinds, refined.durations)
+            if duration > COLLAPSED * total]
+    dropped = len(kept) < len(refined.kinds)
+    kept = merged(kept)
+    kinds = [kinds for kinds, _ in kept]
+    durations = np.array([duration for _, duration in kept])
+    edges = np.concatenate([[0.0], np.cumsum(durations)])
+    spans: dict[tuple[int, int], list[float]] = {}  # (arc after the switch, joint): distances
+
+    def switch(k: int, j: int) -> bool:
+        before, after = kinds[k - 1], kinds[k]
+        return ({before[j], after[j]} == {"+", "-"} and before[1 - j] == after[1 - j]
+                and before[1 - j] in "+-")
+
+    for t, joint in places:
+        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
+        near = [(abs(edges[s] - t), s) for s in (k, k + 1)
+                if 0 < s < len(kinds) and switch(s, joint)]
+        if near:
+            distance, s = min(near)
+            spans.setdefault((s, joint), []).append(distance)
+    if not spans and not dropped:
+        return None
+    lengths = {}
+    for (s, joint), distances in spans.items():
+        wanted = sum(distances) if len(distances) > 1 else 2.0 * distances[0]
+        length = min(max(wanted, INSERTED), 0.5 * durations[s - 1], 0.5 * durations[s])
+        durations[s - 1] -= 0.5 * length
+        durations[s] -= 0.5 * length
+        lengths[s] = (joint, length)
+    structure = []
+    for k, (kind, duration) in enumerate(zip(kinds, durations)):
+        if k in lengths:
+            joint, length = lengths[k]
+            structure.append((tuple("S" if i == joint else kind[i] for i in (0, 1)), length))
+        structure.append((kind, float(duration)))
+    return structure
 
 
 def _rejection(candidate, error: float, refined) -> str | None:

@@ -81,7 +81,7 @@ class Refined:
 
 @serialized
 def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
-           held: tuple[int, ...] = ()) -> Refined:
+           held: tuple[int, ...] = (), max_iterations: int | None = None) -> Refined:
     """Switching-time optimisation over the exact piecewise dynamics (see the module docstring).
 
     Single shooting over the arcs: the variables are the arcs' durations; on
@@ -98,6 +98,9 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
         Arcs held at zero length (their ``duration_multipliers`` are then
         −∂L/∂τ of inserting them). An answer with such arcs is never
         projected (:func:`_projected` moves every duration).
+    max_iterations : int, optional
+        IPOPT's iterations before its last iterate is projected (default
+        :data:`MAX_ITERATIONS`).
 
     Raises
     ------
@@ -143,7 +146,7 @@ def refine(body: Body, x0, target, structure, *, u_max: float, momentum: float,
                            {"x": durations, "f": ca.sum1(durations), "g": constraints},
                            {"print_time": False,
                             "ipopt": {"print_level": 0, "sb": "yes",
-                                      "max_iter": MAX_ITERATIONS, "tol": 1e-13,
+                                      "max_iter": max_iterations or MAX_ITERATIONS, "tol": 1e-13,
                                       "constr_viol_tol": 1e-13,
                                       "acceptable_iter": ACCEPTABLE_ITERATIONS,
                                       "hessian_approximation": "limited-memory",
