@@ -17,7 +17,7 @@ differentiating again gives the singular-arc law ``u2 = −u1 (∂g2/∂ψ1)/(�
 for joint 1, ``g1 = ∂γ1/∂ψ1 + u2 (∂γ3/∂ψ1 − ∂γ2/∂ψ2)`` and
 ``u1 = −u2 (∂g1/∂ψ2)/(∂g1/∂ψ1)``.
 
-The method, in three steps:
+The method, in four steps:
 
 1. **Transcription** (:func:`transcribe`): direct multiple shooting with
    CasADi on N equal intervals (RK4, piecewise constant controls), posed
@@ -61,6 +61,13 @@ The method, in three steps:
    Every answer must still land and be no slower than its transcription.
    The returned control is exactly piecewise constant, or follows the
    singular law.
+4. **Repairs** (``repairs`` rounds, :func:`~.pipeline._repaired`): where
+   :func:`pontryagin_check` finds a joint's switching function of the wrong
+   sign, a singular arc is inserted at the switch it straddles (a grid reads
+   one shorter than three intervals as a switch), or else an arc of the
+   other bound inside the bang arc; arcs the refinement shrank to nothing
+   are dropped; the structure is refined again and kept if it lands and is
+   faster or certified.
 
 A body with joint ranges adds the state constraints low_j <= ψ_j <= high_j
 (first order: ψ̇_j = u_j). The transcriptions bound the angles at their

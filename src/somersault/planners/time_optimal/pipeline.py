@@ -279,8 +279,9 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
 
     1. the collapsed arcs dropped and singular arcs inserted at the switches
        the sign condition fails around (:func:`_with_singular_arcs`);
-    2. an arc of the other bound inside each bang arc where it fails, then
-       at the worst place alone (:func:`_inserted`).
+    2. an arc of the other bound at the worst place (:func:`_inserted`). On
+       the benchmarks' 51 dives such an arc certified one motion (at its one
+       place); one at every place cost up to 2.4 s and certified none.
 
     A round of which none is kept ends the repairs. ``check`` is the
     returned plan's.
@@ -293,11 +294,9 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
         places = [(t * scale, joint) for t, joint, _ in check.sign_violations]
         attempts = [("singular arcs at switches (collapsed arcs dropped)",
                      _with_singular_arcs(refined, places)),
-                    (f"{len(places)} arc(s) of the other bound", _inserted(refined, places)),
-                    ("1 arc of the other bound", _inserted(refined, places[:1]))]
-        for what, structure in attempts[:1 + min(len(places), 2)]:
-            kept = None if structure is None else _kept(body, model, plan, structure, u_work,
-                                                        p_work, scale)
+                    ("an arc of the other bound", places and _inserted(refined, places[:1]))]
+        for what, structure in attempts:
+            kept = _kept(body, model, plan, structure, u_work, p_work, scale) if structure else None
             if kept is not None:
                 break
         else:

@@ -57,15 +57,16 @@ class TimeOptimalPlan(Plan):
         The refinement's multipliers of the terminal and singular-entry
         constraints: λ(T) = ν starts the costate of the Pontryagin check.
     pontryagin : PontryaginCheck
-        The check against Pontryagin's conditions: computed on first access,
-        or the method's own where it was asked for ``repairs``.
+        The check against Pontryagin's conditions: the method's own (after
+        its ``repairs``) on the singular-arc law, computed on first access
+        for piecewise singular rates.
     final_error : ndarray, shape (3,)
         Final error of the independent simulation (rad), <= 1e-7 in every coordinate.
     solve_time : float
-        Seconds for transcriptions, refinements and the simulation check
-        (and, with ``repairs``, the Pontryagin checks and the arcs they ask
-        for); not the singular arcs' dense output, nor a Pontryagin check
-        computed when first asked for.
+        Seconds for transcriptions, refinements, the simulation check and
+        the Pontryagin checks and the arcs they ask for (``repairs``); not
+        the singular arcs' dense output, nor a Pontryagin check computed
+        when first asked for.
     basins : tuple of (str, float)
         The local optima of the multi-starts carried onto the fine grid: the
         initial guess each came from and its T there (s), fastest first; the
