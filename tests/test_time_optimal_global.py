@@ -15,6 +15,9 @@ import pytest
 from somersault import Body, InvalidInputError, plan, simulate
 from somersault.paper import EXAMPLE
 from somersault.planners.time_optimal import PontryaginCheck, transcribe
+from somersault.planners.time_optimal.structure import (COLLAPSED, INSERTED,
+                                                        with_arcs_of_the_other_bound,
+                                                        with_singular_arcs)
 
 # A random body of the peer benchmark (benchmarks/bench_time_optimal_peer.py), rounded:
 # 1.7 somersault-equivalents in 1.1 s, 14 arcs with singular ones.
@@ -30,7 +33,7 @@ def _plan(case, **options):
 
 
 def test_an_arc_the_grid_missed_is_inserted_where_the_sign_condition_fails():
-    repaired = _plan(SHORT_ARC)  # two rounds of repairs (the default)
+    repaired = _plan(SHORT_ARC)  # one round of repairs (the default)
     as_read = _plan(SHORT_ARC, repairs=0)
     check = as_read.pontryagin
     # The structure read off the grid: every condition holds but the sign condition,
@@ -99,47 +102,45 @@ def test_a_singular_arc_the_grid_read_as_a_switch_is_inserted_there():
     assert np.max(np.abs(error)) <= 1e-8
 
 
-def _refined(kinds, durations):
-    from somersault.planners.time_optimal.refinement import Refined
-
-    return Refined(durations=np.array(durations, float), kinds=tuple(kinds), status="",
-                   terminal_multipliers=np.zeros(3), entry_multipliers=np.zeros(0),
-                   solve_time=0.0, singular="law", controls=(None,) * len(kinds))
-
-
 def test_a_singular_arc_is_inserted_over_the_wrong_signed_stretch_around_a_switch():
-    from somersault.planners.time_optimal.pipeline import _with_singular_arcs
 
-    refined = _refined([("+", "-"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
+    refined = ([("+", "-"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
     # Worst samples 0.1 s before and 0.05 s after the switch of joint 2 at t = 1.
-    structure = _with_singular_arcs(refined, [(0.9, 1), (1.05, 1)])
+    structure = with_singular_arcs(*refined, [(0.9, 1), (1.05, 1)])
     kinds = [kind for kind, _ in structure]
     assert kinds == [("+", "-"), ("+", "S"), ("+", "+"), ("-", "+")]
     np.testing.assert_allclose([d for _, d in structure], [0.925, 0.15, 0.925, 1.0],
                                rtol=1e-12)
     # One side only: twice its distance; the nearer switch of the arc (at t = 2 for joint 1).
-    structure = _with_singular_arcs(refined, [(1.9, 0)])
+    structure = with_singular_arcs(*refined, [(1.9, 0)])
     assert [kind for kind, _ in structure] == [("+", "-"), ("+", "+"), ("S", "+"), ("-", "+")]
     np.testing.assert_allclose([d for _, d in structure], [1.0, 0.9, 0.2, 0.9], rtol=1e-12)
     # Never more than a quarter of either neighbour.
-    structure = _with_singular_arcs(refined, [(0.1, 1), (1.9, 1)])
+    structure = with_singular_arcs(*refined, [(0.1, 1), (1.9, 1)])
     np.testing.assert_allclose([d for _, d in structure], [0.75, 0.5, 0.75, 1.0], rtol=1e-12)
 
 
 def test_no_singular_arc_where_the_other_joint_also_switches_and_collapsed_arcs_go():
-    from somersault.planners.time_optimal.pipeline import COLLAPSED, _with_singular_arcs
 
-    both = _refined([("+", "-"), ("-", "+")], [1.0, 1.0])
-    assert _with_singular_arcs(both, [(0.9, 1), (1.1, 1)]) is None
-    singular = _refined([("S", "-"), ("-", "-")], [1.0, 1.0])  # not between two bounds
-    assert _with_singular_arcs(singular, [(1.1, 0)]) is None
+    both = ([("+", "-"), ("-", "+")], [1.0, 1.0])
+    assert with_singular_arcs(*both, [(0.9, 1), (1.1, 1)]) is None
+    singular = ([("S", "-"), ("-", "-")], [1.0, 1.0])  # not between two bounds
+    assert with_singular_arcs(*singular, [(1.1, 0)]) is None
     # A collapsed arc goes and its neighbours merge, even with nothing to insert.
-    collapsed = _refined([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 0.5 * COLLAPSED, 1.0])
-    structure = _with_singular_arcs(collapsed, [])
+    collapsed = ([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 0.5 * COLLAPSED, 1.0])
+    structure = with_singular_arcs(*collapsed, [])
     assert [kind for kind, _ in structure] == [("+", "-")]
     np.testing.assert_allclose(structure[0][1], 2.0, rtol=1e-12)  # its length is dropped too
-    kept = _refined([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 4 * COLLAPSED, 1.0])
-    assert _with_singular_arcs(kept, []) is None
+    kept = ([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 4 * COLLAPSED, 1.0])
+    assert with_singular_arcs(*kept, []) is None
+
+
+def test_an_arc_of_the_other_bound_is_inserted_centred_on_its_place():
+    structure = with_arcs_of_the_other_bound([("+", "-"), ("-", "-")], [1.0, 1.0], [(0.5, 1)])
+    assert [kind for kind, _ in structure] == [("+", "-"), ("+", "+"), ("+", "-"), ("-", "-")]
+    np.testing.assert_allclose([d for _, d in structure],
+                               [0.5 - 0.5 * INSERTED, INSERTED, 0.5 - 0.5 * INSERTED, 1.0],
+                               rtol=1e-12)
 
 
 @pytest.mark.parametrize("repairs", [-1, 21, 1.5, "3", True])

@@ -19,7 +19,7 @@ from ..casadi_model import serialized, symbolic_model
 from .arcs import build_arcs, provisional_arcs, sub_arcs
 from .refinement import refine, refine_piecewise, refine_without_blips
 from .structure import (detect_structure, merged, rest_entered_singular, structure_of,
-                        structure_text)
+                        structure_text, with_arcs_of_the_other_bound, with_singular_arcs)
 from .transcription import Transcription, TranscriptionError, transcribe
 from .guards import (LONGEST_MOTION, WORKING_SPEED, _check_drift_reach, _check_scale, _duration,
                      working_scale)
@@ -87,7 +87,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                       target: tuple[float, float, float], *, u_max: float, momentum: float,
                       modulo_2pi: bool = False, intervals: int = 8,
                       fine_intervals: int = 120, seed: int = 0,
-                      repairs: int = 2) -> TimeOptimalPlan:
+                      repairs: int = 1) -> TimeOptimalPlan:
     """The minimum-time motion; call it through ``somersault.plan(..., method="time-optimal")``.
 
     Parameters
@@ -106,22 +106,22 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         Seed of its random initial guesses, >= 0.
     repairs : int
         Rounds of arcs inserted where the Pontryagin check finds the sign
-        condition broken (default 2; 0 to 20; :func:`_repaired`). Structure
+        condition broken (default 1; 0 to 20; :func:`_repaired`). Structure
         detection reads the arcs off a grid and misses those shorter than
         about three intervals: a short singular arc read as a switch leaves
         the joint's switching function of the wrong sign on both sides of
         that switch, and a joint switching away and back inside an interval
         leaves it of the wrong sign inside a bang arc
         (:attr:`PontryaginCheck.sign_violations`). A round inserts singular
-        arcs at such switches, or else arcs of the other bound at such
-        places (which shorten the motion, to first order, by 2·u_max·|σ_j|
-        times their length), refines, and is kept only if the motion lands
-        and is faster or certified. A round costs one to three refinements
-        and checks, and only where the check fails: on the peer benchmark's
-        30 cases, two rounds certify 10 of the 11 motions read off the grid
-        uncertified (benchmarks/README.md). A chattering junction (switches
-        accumulating at a point) asks for ever more, ever shorter arcs, so
-        more rounds seldom help.
+        arcs at such switches, or else an arc of the other bound at the
+        worst place (which shortens the motion, to first order, by
+        2·u_max·|σ_j| times its length), refines, and is kept only if the
+        motion lands and is faster or certified. A round costs one or two
+        refinements and checks, and only where the check fails. On the
+        benchmarks' 51 dives one round certifies 14 of the 16 motions whose
+        structure read off the grid fails the check, and a second certifies
+        none more (benchmarks/README.md): a chattering junction (switches
+        accumulating at a point) asks for ever more, ever shorter arcs.
 
     Raises
     ------
@@ -257,9 +257,6 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                             + "; ".join(failures))
 
 
-INSERTED = 1e-4
-"""s (working problem): the initial length of an inserted arc (the refinement sets it)."""
-
 INSERTION_ITERATIONS = 200
 """IPOPT's iterations in the refinement of a structure with inserted arcs.
 
@@ -278,10 +275,11 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
     is faster by more than 1e-9 relative or, no slower than that, certified):
 
     1. the collapsed arcs dropped and singular arcs inserted at the switches
-       the sign condition fails around (:func:`_with_singular_arcs`);
-    2. an arc of the other bound at the worst place (:func:`_inserted`). On
-       the benchmarks' 51 dives such an arc certified one motion (at its one
-       place); one at every place cost up to 2.4 s and certified none.
+       the sign condition fails around (:func:`~.structure.with_singular_arcs`);
+    2. an arc of the other bound at the worst place
+       (:func:`~.structure.with_arcs_of_the_other_bound`). On the benchmarks'
+       51 dives such an arc certified one motion (at its one place); one at
+       every place cost up to 2.4 s and certified none.
 
     A round of which none is kept ends the repairs. ``check`` is the
     returned plan's.
@@ -292,9 +290,11 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
         if check.holds:
             break
         places = [(t * scale, joint) for t, joint, _ in check.sign_violations]
+        arcs = (refined.kinds, refined.durations)
         attempts = [("singular arcs at switches (collapsed arcs dropped)",
-                     _with_singular_arcs(refined, places)),
-                    ("an arc of the other bound", places and _inserted(refined, places[:1]))]
+                     with_singular_arcs(*arcs, places)),
+                    ("an arc of the other bound",
+                     places and with_arcs_of_the_other_bound(*arcs, places[:1]))]
         for what, structure in attempts:
             kept = _kept(body, model, plan, structure, u_work, p_work, scale) if structure else None
             if kept is not None:
@@ -347,70 +347,6 @@ def _kept(body, model, plan, structure, u_work, p_work, scale):
     return None
 
 
-COLLAPSED = 1e-8
-"""Relative to T: an arc the refinement shrank to this length or less is dropped before a repair.
-
-IPOPT keeps a duration at its bound 0 about 1e-11 of T inside it. Such an
-arc is no part of the motion, but its conditions remain: a collapsed
-singular arc still holds its point on the curve g = 0, which the motion's
-optimum need not meet, and the Pontryagin check then counts it as two switches."""
-
-
-def _with_singular_arcs(refined, places):
-    """The refined structure repaired: collapsed arcs dropped, singular arcs inserted.
-
-    Arcs of at most :data:`COLLAPSED` of T are dropped (and their neighbours
-    merged where they match). ``places`` are where the check's
-    :attr:`~PontryaginCheck.sign_violations` lie, (t in the working
-    problem's s, joint). A violation of joint j on a bang arc next to a switch of
-    joint j between its two bounds, with the other joint on the same bound
-    on both sides, asks for a singular arc of joint j at that switch (the
-    nearer one if the arc has two). Its initial length is the sum of the
-    distances from the switch to the worst samples on either side (twice the
-    one if only one side fails): the wrong-signed stretch the arc replaces.
-    It is taken half from each neighbour, at most a quarter of either. None
-    if there is nothing to drop and no violation lies next to such a switch.
-    """
-    total = float(np.sum(refined.durations))
-    kept = [[kinds, float(duration)] for kinds, duration in zip(refined.kinds, refined.durations)
-            if duration > COLLAPSED * total]
-    dropped = len(kept) < len(refined.kinds)
-    kept = merged(kept)
-    kinds = [kinds for kinds, _ in kept]
-    durations = np.array([duration for _, duration in kept])
-    edges = np.concatenate([[0.0], np.cumsum(durations)])
-    spans: dict[tuple[int, int], list[float]] = {}  # (arc after the switch, joint): distances
-
-    def switch(k: int, j: int) -> bool:
-        before, after = kinds[k - 1], kinds[k]
-        return ({before[j], after[j]} == {"+", "-"} and before[1 - j] == after[1 - j]
-                and before[1 - j] in "+-")
-
-    for t, joint in places:
-        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
-        near = [(abs(edges[s] - t), s) for s in (k, k + 1)
-                if 0 < s < len(kinds) and switch(s, joint)]
-        if near:
-            distance, s = min(near)
-            spans.setdefault((s, joint), []).append(distance)
-    if not spans and not dropped:
-        return None
-    lengths = {}
-    for (s, joint), distances in spans.items():
-        wanted = sum(distances) if len(distances) > 1 else 2.0 * distances[0]
-        length = min(max(wanted, INSERTED), 0.5 * durations[s - 1], 0.5 * durations[s])
-        durations[s - 1] -= 0.5 * length
-        durations[s] -= 0.5 * length
-        lengths[s] = (joint, length)
-    structure = []
-    for k, (kind, duration) in enumerate(zip(kinds, durations)):
-        if k in lengths:
-            joint, length = lengths[k]
-            structure.append((tuple("S" if i == joint else kind[i] for i in (0, 1)), length))
-        structure.append((kind, float(duration)))
-    return structure
-
-
 def _rejection(candidate, error: float, refined) -> str | None:
     """Why a landed refinement cannot be returned (its simulation or its ranges), or None."""
     if not error <= SIMULATION_TOLERANCE:
@@ -422,27 +358,6 @@ def _rejection(candidate, error: float, refined) -> str | None:
         return (f"the refined motion ({refined.singular} on singular arcs) leaves a joint "
                 f"range by {excess:.3g} rad")
     return None
-
-
-def _inserted(refined, places):
-    """The refined structure with an arc of the other bound at each (t in working s, joint)."""
-    edges = np.concatenate([[0.0], np.cumsum(refined.durations)])
-    inside = {}
-    for t, joint in places:
-        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(refined.kinds) - 1)
-        inside.setdefault(k, []).append((t, joint))
-    structure = []
-    for k, (kinds, duration) in enumerate(zip(refined.kinds, refined.durations)):
-        t = edges[k]
-        for at, joint in sorted(inside.get(k, [])):
-            flipped = tuple({"+": "-", "-": "+"}[kind] if i == joint else kind
-                            for i, kind in enumerate(kinds))
-            structure += [(kinds, max(at - t - 0.5 * INSERTED, 0.25 * INSERTED)),
-                          (flipped, INSERTED)]
-            t = at + 0.5 * INSERTED
-        structure.append((kinds, max(edges[k + 1] - t, 0.25 * INSERTED) if k in inside
-                          else duration))
-    return structure
 
 
 def _in_request_units(result, scale: float):

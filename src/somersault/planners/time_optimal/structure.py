@@ -1,4 +1,4 @@
-"""Planners layer, time-optimal step 2: the switching structure of a transcription."""
+"""Planners layer, time-optimal step 2: the switching structure of a transcription; its repairs."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from ..._namespace import public_dir
 from .transcription import Transcription
 
 __all__ = ["detect_structure", "structure_of", "merged", "structure_text",
-           "rest_entered_singular"]
+           "rest_entered_singular", "with_singular_arcs", "with_arcs_of_the_other_bound",
+           "COLLAPSED", "INSERTED"]
 
 
 BLIP = 0.5
@@ -257,6 +258,103 @@ def _without_singular_fragments(structure, shortest: float):
         structure[j][1] += structure[i][1]
         del structure[i]
         structure = merged(structure)
+
+
+INSERTED = 1e-4
+"""s: the initial length of an inserted arc of the other bound (the refinement sets it).
+
+The time-optimal method inserts in its working problem (4 rad/s), where an
+arc of 1e-4 s moves a joint by 4e-4 rad: a start close to the structure it
+repairs, yet far from the duration bound 0."""
+
+COLLAPSED = 1e-8
+"""Relative to T: an arc the refinement shrank to this length or less is dropped before a repair.
+
+IPOPT keeps a duration at its bound 0 about 1e-11 of T inside it. Such an
+arc is no part of the motion, but its conditions remain: a collapsed
+singular arc still holds its point on the curve g = 0, which the motion's
+optimum need not meet, and the Pontryagin check then counts it as two switches."""
+
+
+def with_singular_arcs(kinds, durations, places):
+    """A refined structure repaired: collapsed arcs dropped, singular arcs inserted.
+
+    ``kinds`` and ``durations`` (s) are the refinement's arcs. Arcs of at
+    most :data:`COLLAPSED` of T are dropped (and their neighbours
+    merged where they match). ``places`` are where the Pontryagin check's
+    :attr:`~.pontryagin.PontryaginCheck.sign_violations` lie, (t in s,
+    joint). A violation of joint j on a bang arc next to a switch of joint j
+    between its two bounds, with the other joint on the same bound on both
+    sides, asks for a singular arc of joint j at that switch (the nearer one
+    if the arc has two). Its initial length is the sum of the
+    distances from the switch to the worst samples on either side (twice the
+    one if only one side fails): the wrong-signed stretch the arc replaces.
+    It is taken half from each neighbour, at most a quarter of either. None
+    if there is nothing to drop and no violation lies next to such a switch.
+    """
+    total = float(np.sum(durations))
+    kept = [[kind, float(duration)] for kind, duration in zip(kinds, durations)
+            if duration > COLLAPSED * total]
+    dropped = len(kept) < len(kinds)
+    kept = merged(kept)
+    kinds = [kind for kind, _ in kept]
+    durations = np.array([duration for _, duration in kept])
+    edges = np.concatenate([[0.0], np.cumsum(durations)])
+    spans: dict[tuple[int, int], list[float]] = {}  # (arc after the switch, joint): distances
+
+    def switch(k: int, j: int) -> bool:
+        before, after = kinds[k - 1], kinds[k]
+        return ({before[j], after[j]} == {"+", "-"} and before[1 - j] == after[1 - j]
+                and before[1 - j] in "+-")
+
+    for t, joint in places:
+        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
+        near = [(abs(edges[s] - t), s) for s in (k, k + 1)
+                if 0 < s < len(kinds) and switch(s, joint)]
+        if near:
+            distance, s = min(near)
+            spans.setdefault((s, joint), []).append(distance)
+    if not spans and not dropped:
+        return None
+    lengths = {}
+    for (s, joint), distances in spans.items():
+        wanted = sum(distances) if len(distances) > 1 else 2.0 * distances[0]
+        length = min(max(wanted, INSERTED), 0.5 * durations[s - 1], 0.5 * durations[s])
+        durations[s - 1] -= 0.5 * length
+        durations[s] -= 0.5 * length
+        lengths[s] = (joint, length)
+    structure = []
+    for k, (kind, duration) in enumerate(zip(kinds, durations)):
+        if k in lengths:
+            joint, length = lengths[k]
+            structure.append((tuple("S" if i == joint else kind[i] for i in (0, 1)), length))
+        structure.append((kind, float(duration)))
+    return structure
+
+
+def with_arcs_of_the_other_bound(kinds, durations, places):
+    """A refined structure with an arc of the other bound at each place (t in s, joint).
+
+    ``kinds`` and ``durations`` (s) are the refinement's arcs. Each arc is
+    :data:`INSERTED` long, centred on its place.
+    """
+    edges = np.concatenate([[0.0], np.cumsum(durations)])
+    inside = {}
+    for t, joint in places:
+        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
+        inside.setdefault(k, []).append((t, joint))
+    structure = []
+    for k, (kind, duration) in enumerate(zip(kinds, durations)):
+        t = edges[k]
+        for at, joint in sorted(inside.get(k, [])):
+            flipped = tuple({"+": "-", "-": "+"}[value] if i == joint else value
+                            for i, value in enumerate(kind))
+            structure += [(kind, max(at - t - 0.5 * INSERTED, 0.25 * INSERTED)),
+                          (flipped, INSERTED)]
+            t = at + 0.5 * INSERTED
+        structure.append((kind, max(edges[k + 1] - t, 0.25 * INSERTED) if k in inside
+                          else duration))
+    return structure
 
 
 def structure_text(kinds, *, shown: int = 12) -> str:
