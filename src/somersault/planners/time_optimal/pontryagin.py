@@ -81,8 +81,9 @@ class PontryaginCheck:
         takes the wrong sign beyond ``tolerance``, (t in s, joint 0 or 1,
         violation) at its worst sample, worst first. An arc of the joint's
         other bound inserted there shortens the motion, to first order by
-        2·u_max·|σ_j| (with λ0 = 1) times its length: the time-optimal
-        method's ``repairs``.
+        2·u_max·|σ_j| (with λ0 = 1) times its length; violations on both
+        sides of a switch of the joint ask for a singular arc there: the
+        time-optimal method's ``repairs``.
     failures : dict of str to float
         The conditions that fail, each with its measure (a property; empty
         where the check holds).
