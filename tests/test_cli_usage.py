@@ -183,9 +183,9 @@ def test_a_time_optimal_answer_that_pontryagin_does_not_certify_says_so(tmp_path
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert data["optimality_certified"] is False and data["pontryagin"]["holds"] is False
+    assert data["singular_arcs"] == "piecewise"
     failures = data["pontryagin"]["failures"]
-    assert failures and all(value > data["pontryagin"]["tolerance"]
-                            for value in failures.values())
+    assert set(failures) == {"switch_residual", "singular_residual"}
     assert max(map(abs, data["final_error"])) <= 1e-7
     assert captured.err.startswith("somersault: warning: the time-optimal motion lands, but")
     for name, value in failures.items():

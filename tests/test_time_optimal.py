@@ -1055,11 +1055,12 @@ def test_the_bounded_pass_starts_again_from_the_grid(monkeypatch):
     monkeypatch.setattr(casadi, "nlpsol", recording)
     monkeypatch.setattr(refinement, "_within", lambda rates, u_max: peaks.append(
         float(np.max(np.abs(rates))) / u_max) or (within(rates, u_max) and len(peaks) != 2))
-    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal")
-    # The unbounded pass and the bounded one; then the refinements of the repairs, which
-    # insert the singular arcs the grid read as switches (the status says so).
+    # Without repairs (which refine again, from other durations): the refinement's two passes.
+    fastest = plan(body, x0, target, u_max=u_max, momentum=momentum, method="time-optimal",
+                   repairs=0)
+    # The unbounded pass and the bounded one.
     assert peaks[0] <= 1.0  # the grid kept the bound
-    assert len(starts) == 2 or (len(starts) > 2 and "inserted" in fastest.refinement_status)
+    assert len(starts) == 2
     np.testing.assert_array_equal(starts[1], starts[0])  # the bounded pass: the grid again
     assert "Maximum_Iterations" not in fastest.refinement_status
     assert fastest.singular_arcs == "law"

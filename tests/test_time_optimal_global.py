@@ -9,6 +9,8 @@ local optimum of its multi-starts onto the fine grid.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -93,7 +95,9 @@ def test_a_singular_arc_the_grid_read_as_a_switch_is_inserted_there():
     assert straddled
     assert repaired.pontryagin.holds and repaired.singular_arcs == "law"
     assert repaired.T < as_read.T
-    assert "singular arcs at switches" in repaired.refinement_status
+    inserted = re.search(r"then (\d+) singular arcs? inserted at switches",
+                         repaired.refinement_status)
+    assert inserted and int(inserted.group(1)) >= len({ts for ts, _ in straddled})
     for ts, joint in straddled:  # each straddled switch is now a singular arc of its joint
         assert any(arc.kind[joint] == "singular" and arc.t_start - 0.02 < ts < arc.t_end + 0.02
                    for arc in repaired.arcs)
@@ -106,18 +110,27 @@ def test_a_singular_arc_is_inserted_over_the_wrong_signed_stretch_around_a_switc
 
     refined = ([("+", "-"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
     # Worst samples 0.1 s before and 0.05 s after the switch of joint 2 at t = 1.
-    structure = with_singular_arcs(*refined, [(0.9, 1), (1.05, 1)])
+    structure, inserted, dropped = with_singular_arcs(*refined, [(0.9, 1), (1.05, 1)])
+    assert (inserted, dropped) == (1, 0)
     kinds = [kind for kind, _ in structure]
     assert kinds == [("+", "-"), ("+", "S"), ("+", "+"), ("-", "+")]
     np.testing.assert_allclose([d for _, d in structure], [0.925, 0.15, 0.925, 1.0],
                                rtol=1e-12)
     # One side only: twice its distance; the nearer switch of the arc (at t = 2 for joint 1).
-    structure = with_singular_arcs(*refined, [(1.9, 0)])
+    structure = with_singular_arcs(*refined, [(1.9, 0)])[0]
     assert [kind for kind, _ in structure] == [("+", "-"), ("+", "+"), ("S", "+"), ("-", "+")]
     np.testing.assert_allclose([d for _, d in structure], [1.0, 0.9, 0.2, 0.9], rtol=1e-12)
     # Never more than a quarter of either neighbour.
-    structure = with_singular_arcs(*refined, [(0.1, 1), (1.9, 1)])
+    structure = with_singular_arcs(*refined, [(0.1, 1), (1.9, 1)])[0]
     np.testing.assert_allclose([d for _, d in structure], [0.75, 0.5, 0.75, 1.0], rtol=1e-12)
+    # An arc between two switches of the joint: the nearer one.
+    between = ([("-", "+"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
+    structure = with_singular_arcs(*between, [(1.2, 0)])[0]
+    assert [kind for kind, _ in structure] == [("-", "+"), ("S", "+"), ("+", "+"), ("-", "+")]
+    np.testing.assert_allclose([d for _, d in structure], [0.8, 0.4, 0.8, 1.0], rtol=1e-12)
+    structure = with_singular_arcs(*between, [(1.85, 0)])[0]
+    assert [kind for kind, _ in structure] == [("-", "+"), ("+", "+"), ("S", "+"), ("-", "+")]
+    np.testing.assert_allclose([d for _, d in structure], [1.0, 0.85, 0.3, 0.85], rtol=1e-12)
 
 
 def test_no_singular_arc_where_the_other_joint_also_switches_and_collapsed_arcs_go():
@@ -128,7 +141,8 @@ def test_no_singular_arc_where_the_other_joint_also_switches_and_collapsed_arcs_
     assert with_singular_arcs(*singular, [(1.1, 0)]) is None
     # A collapsed arc goes and its neighbours merge, even with nothing to insert.
     collapsed = ([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 0.5 * COLLAPSED, 1.0])
-    structure = with_singular_arcs(*collapsed, [])
+    structure, inserted, dropped = with_singular_arcs(*collapsed, [])
+    assert (inserted, dropped) == (0, 1)
     assert [kind for kind, _ in structure] == [("+", "-")]
     np.testing.assert_allclose(structure[0][1], 2.0, rtol=1e-12)  # its length is dropped too
     kept = ([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 4 * COLLAPSED, 1.0])
@@ -281,3 +295,28 @@ def test_an_empty_tuple_of_warm_starts_is_refused_naming_the_field():
         transcribe(case["body"], case["x0"], case["target"], u_max=case["u_max"],
                    momentum=case["momentum"], intervals=24, warm_start=(), bang_starts=3)
     assert info.value.field == "warm_start"
+
+
+def test_the_reserve_returned_is_the_shorter_motion():
+    """Where no reading is both within its grid and certified, the shorter reserve is returned.
+
+    ``_reserve`` chooses between a repaired, uncertified plan (no slower than
+    its transcription) and the fastest plan slower than its transcription;
+    the latter only within SLOWER_TOLERANCE of its transcription.
+    """
+    from types import SimpleNamespace
+
+    from somersault.planners.time_optimal.pipeline import SLOWER_TOLERANCE, _reserve
+
+    def reserve(T, grid_T):
+        return SimpleNamespace(T=T, transcription=SimpleNamespace(T=grid_T)), "its check"
+
+    repaired = reserve(1.0, 1.0)
+    faster = reserve(0.99, 0.99 * (1 - 0.5 * SLOWER_TOLERANCE))  # slower than its grid
+    assert _reserve(repaired, faster) is faster
+    assert _reserve(repaired, reserve(1.01, 1.01)) is repaired
+    too_slow = reserve(0.99, 0.99 * (1 - 2 * SLOWER_TOLERANCE))
+    assert _reserve(repaired, too_slow) is repaired
+    assert _reserve(None, too_slow) is None
+    assert _reserve(None, faster) is faster and _reserve(repaired, None) is repaired
+    assert _reserve(None, None) is None

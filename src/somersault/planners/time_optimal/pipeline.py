@@ -39,6 +39,14 @@ SIMULATION_TOLERANCE = 1e-7
 """rad: the largest final error, by independent simulation, of a returned motion."""
 
 
+SAME_T = 1e-9
+"""Relative: two refinements' T closer than this are taken as one T.
+
+A refinement stops on IPOPT's acceptable level (:data:`~.refinement.ACCEPTABLE_ITERATIONS`),
+which leaves T uncertain in its last digits: a repair is kept for a shorter motion
+only if it is shorter by more than this (else only if it is certified), and a reserve
+motion is preferred to a later one only if it is shorter by more than this."""
+
 SLOWER_TOLERANCE = 1e-4
 """Relative: a refined motion this much slower than its transcription is still returned.
 
@@ -116,8 +124,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         arcs at such switches, or else an arc of the other bound at the
         worst place (which shortens the motion, to first order, by
         2·u_max·|σ_j| times its length), refines, and is kept only if the
-        motion lands and is faster or certified. A round costs one or two
-        refinements and checks, and only where the check fails. On the
+        motion lands and is faster or certified. The check runs on every
+        motion refined on the singular-arc law (it is the plan's
+        ``pontryagin``); a round costs one or two refinements and checks,
+        and runs only where the check fails. On the
         benchmarks' 51 dives one round certifies 14 of the 16 motions whose
         structure read off the grid fails the check, and a second certifies
         none more (benchmarks/README.md): a chattering junction (switches
@@ -234,7 +244,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                 candidate, working_refined, check = _repaired(
                     body, model, candidate, working_refined, u_work, p_work, scale, repairs)
             if candidate.T <= transcription.T * (1.0 + 1e-6):
-                if repaired is not None and repaired[0].T < candidate.T * (1.0 - 1e-9):
+                # A reserve shorter than this one is returned: T comes before
+                # the certificate.
+                if repaired is not None and repaired[0].T < candidate.T * (1.0 - SAME_T):
                     return _finished(*repaired, start, explored)
                 if within or check.holds:
                     return _finished(candidate, check, start, explored)
@@ -248,13 +260,26 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                             f"T = {candidate.T:.9g} s) is slower than its transcription "
                             f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                             f"intervals)")
-    if repaired is not None:
-        return _finished(*repaired, start, explored)
-    if slower is not None and slower[0].T <= slower[0].transcription.T * (1.0 + SLOWER_TOLERANCE):
-        return _finished(*slower, start, explored)
+    reserve = _reserve(repaired, slower)
+    if reserve is not None:
+        return _finished(*reserve, start, explored)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
+
+
+def _reserve(repaired, slower):
+    """The (plan, check) returned when no reading is both within its grid and certified.
+
+    ``repaired``: a plan no slower than its transcription, not certified;
+    ``slower``: the fastest plan slower than its transcription. The shorter
+    of the two, ``slower`` only if it is within :data:`SLOWER_TOLERANCE` of
+    its transcription; None if neither is.
+    """
+    reserves = [pair for pair in (repaired, slower) if pair is not None]
+    reserves = [pair for pair in reserves if pair is repaired
+                or pair[0].T <= pair[0].transcription.T * (1.0 + SLOWER_TOLERANCE)]
+    return min(reserves, key=lambda pair: pair[0].T, default=None)
 
 
 INSERTION_ITERATIONS = 200
@@ -272,7 +297,7 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
     ``refined`` is the working problem's refinement of ``plan`` (on the
     singular-arc law). Up to ``repairs`` rounds, while the check fails; each
     round tries, in turn, until one is kept (:func:`_kept`: it lands, and it
-    is faster by more than 1e-9 relative or, no slower than that, certified):
+    is faster by more than :data:`SAME_T` relative or, no slower than that, certified):
 
     1. the collapsed arcs dropped and singular arcs inserted at the switches
        the sign condition fails around (:func:`~.structure.with_singular_arcs`);
@@ -291,9 +316,8 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
             break
         places = [(t * scale, joint) for t, joint, _ in check.sign_violations]
         arcs = (refined.kinds, refined.durations)
-        attempts = [("singular arcs at switches (collapsed arcs dropped)",
-                     with_singular_arcs(*arcs, places)),
-                    ("an arc of the other bound",
+        attempts = [_singular_repair(with_singular_arcs(*arcs, places)),
+                    ("an arc of the other bound inserted",
                      places and with_arcs_of_the_other_bound(*arcs, places[:1]))]
         for what, structure in attempts:
             kept = _kept(body, model, plan, structure, u_work, p_work, scale) if structure else None
@@ -301,14 +325,25 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
                 break
         else:
             break
-        logger.info("time-optimal: %s inserted where the sign condition fails: T %.2e s "
-                    "shorter", what, plan.T - kept[0].T)
+        logger.info("time-optimal: %s where the sign condition fails: T %.2e s shorter",
+                    what, plan.T - kept[0].T)
         plan, refined, check = kept
         done.append(what)
         plan = dataclasses.replace(plan, refinement_status=(
-            f"{status}; then {', then '.join(done)} inserted where Pontryagin's sign condition "
+            f"{status}; then {', then '.join(done)} where Pontryagin's sign condition "
             f"failed, refined: {plan.refinement_status}"))
     return plan, refined, check
+
+
+def _singular_repair(repair):
+    """(what, structure) of :func:`~.structure.with_singular_arcs`'s answer, or (None, None)."""
+    if repair is None:
+        return None, None
+    structure, inserted, dropped = repair
+    what = [f"{count} {noun}{'s' if count > 1 else ''} {verb}"
+            for count, noun, verb in ((inserted, "singular arc", "inserted at switches"),
+                                      (dropped, "collapsed arc", "dropped")) if count]
+    return " and ".join(what), structure
 
 
 def _finished(plan, check, start: float, basins):
@@ -327,8 +362,7 @@ def _kept(body, model, plan, structure, u_work, p_work, scale):
     """(plan, refinement, check) of ``structure`` refined, or None if it is not kept.
 
     Kept if it lands (:func:`_rejection`) and is faster than ``plan`` by more
-    than 1e-9 relative (the refinement's tolerance), or no slower than that
-    and certified.
+    than :data:`SAME_T` relative, or no slower than that and certified.
     """
     try:
         working = refine(body, plan.x0, plan.target, structure, u_max=u_work, momentum=p_work,
@@ -338,11 +372,11 @@ def _kept(body, model, plan, structure, u_work, p_work, scale):
                                    plan.transcription, plan.coarse_transcription)
     except OptimizationError:
         return None
-    if _rejection(candidate, error, working) is not None or candidate.T > plan.T * (1 + 1e-9):
+    if _rejection(candidate, error, working) is not None or candidate.T > plan.T * (1 + SAME_T):
         return None
     check = pontryagin_check(candidate, candidate.terminal_multipliers,
                              candidate.entry_multipliers)
-    if candidate.T < plan.T * (1 - 1e-9) or check.holds:
+    if candidate.T < plan.T * (1 - SAME_T) or check.holds:
         return candidate, working, check
     return None
 
@@ -615,7 +649,7 @@ def _refinements(body, x0, target, structure, transcription, u_max, momentum, fa
     if [k for k, _ in polished] != [k for k, _ in structure]:
         try:
             law = refine(body, x0, target, polished, u_max=u_max, momentum=momentum)
-            if law.durations.sum() <= piecewise.durations.sum() * (1 + 1e-9):
+            if law.durations.sum() <= piecewise.durations.sum() * (1 + SAME_T):
                 yield law
         except OptimizationError as error:
             failures.append(str(error))

@@ -261,7 +261,8 @@ def _without_singular_fragments(structure, shortest: float):
 
 
 INSERTED = 1e-4
-"""s: the initial length of an inserted arc of the other bound (the refinement sets it).
+"""s: the initial length of an inserted arc of the other bound, and the least of an inserted
+singular arc (the refinement sets both).
 
 The time-optimal method inserts in its working problem (4 rad/s), where an
 arc of 1e-4 s moves a joint by 4e-4 rad: a start close to the structure it
@@ -289,13 +290,19 @@ def with_singular_arcs(kinds, durations, places):
     if the arc has two). Its initial length is the sum of the
     distances from the switch to the worst samples on either side (twice the
     one if only one side fails): the wrong-signed stretch the arc replaces.
-    It is taken half from each neighbour, at most a quarter of either. None
-    if there is nothing to drop and no violation lies next to such a switch.
+    It is taken half from each neighbour, at most a quarter of either.
+
+    Returns
+    -------
+    (list of ((str, str), float), int, int) or None
+        The structure, the number of singular arcs inserted and of arcs
+        dropped; None if there is nothing to drop and no violation lies next
+        to such a switch.
     """
     total = float(np.sum(durations))
     kept = [[kind, float(duration)] for kind, duration in zip(kinds, durations)
             if duration > COLLAPSED * total]
-    dropped = len(kept) < len(kinds)
+    dropped = len(kinds) - len(kept)
     kept = merged(kept)
     kinds = [kind for kind, _ in kept]
     durations = np.array([duration for _, duration in kept])
@@ -329,7 +336,7 @@ def with_singular_arcs(kinds, durations, places):
             joint, length = lengths[k]
             structure.append((tuple("S" if i == joint else kind[i] for i in (0, 1)), length))
         structure.append((kind, float(duration)))
-    return structure
+    return structure, len(lengths), dropped
 
 
 def with_arcs_of_the_other_bound(kinds, durations, places):
