@@ -483,30 +483,34 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
 
     Three multi-starts, each grid finer than the last:
 
-    1. on three times as many intervals and on intervals of at most
-       :data:`COARSE_INTERVAL` (each at most 2000), from the standard starts
+    1. on three times as many intervals, or more to make them at most
+       :data:`COARSE_INTERVAL` long (at most 2000), from the standard starts
        and :data:`BANG_STARTS` random bang-bang inputs;
     2. on intervals of at most :data:`MEDIUM_INTERVAL` (at least 64, at most
-       2000), from every distinct local optimum of these grids and of the
+       2000), from every distinct local optimum of that grid and of the
        basin search (``coarse`` and its ``others``) within
        :data:`BASIN_MARGIN` of its grid's fastest, and :data:`BANG_STARTS`
-       more random bang-bang inputs. If the finest grid of step 1 already has
-       intervals that short, the other grids' optima are carried onto it
+       more random bang-bang inputs. If the grid of step 1 already has
+       intervals that short, the basin search's optima are carried onto it
        instead (its settings, :data:`BASIN_SEARCH`), with no more starts.
+
+    Step 1 runs on one grid: the coarser one of three times as many
+    intervals, where it differs, found no shorter motion on the benchmarks'
+    51 dives and 30 more (seed 24 of ``bench_time_optimal_peer.cases``)
+    and cost 0.2 to 0.3 s a dive.
 
     The last grid's distinct local optima within :data:`BASIN_MARGIN` of its
     fastest, at most :data:`BASINS`, are returned, fastest first (those of
-    step 1's finest grid if the last converges from no start).
+    step 1's grid if the last converges from no start).
     """
     answers = [coarse]
-    grids = {min(2000, n) for n in (3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL))}
-    for finer in sorted(n for n in grids if n > intervals):
-        try:
-            answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
-                                      intervals=finer, seed=seed, bang_starts=BANG_STARTS,
-                                      duration=coarse.T, **BASIN_SEARCH))
-        except OptimizationError:
-            pass  # the other grids' answers remain
+    finer = min(2000, max(3 * intervals, math.ceil(coarse.T / COARSE_INTERVAL)))
+    try:
+        answers.append(transcribe(body, x0, target, u_max=u_max, momentum=momentum,
+                                  intervals=finer, seed=seed, bang_starts=BANG_STARTS,
+                                  duration=coarse.T, **BASIN_SEARCH))
+    except OptimizationError:
+        pass  # the basin search's answer remains
     starts = _distinct([optimum for answer in answers for optimum in (answer, *answer.others)
                         if optimum.T <= answer.T * (1.0 + BASIN_MARGIN)])
     finest = max(answers, key=lambda answer: answer.intervals)
