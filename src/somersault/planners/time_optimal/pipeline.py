@@ -209,9 +209,10 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         try:
             on_fine.append((transcribe(body, x0, shifted, u_max=u_work, momentum=p_work,
                                        intervals=fine, warm_start=basin, substeps=1), basin))
-        except OptimizationError:
-            pass
-    first, coarse = min(on_fine, key=lambda pair: pair[0].T) if on_fine else (None, basins[0])
+        except OptimizationError as error:
+            if basin is basins[-1] and not on_fine:
+                raise error  # no basin converged on the fine grid: the last one's status
+    working, coarse = min(on_fine, key=lambda pair: pair[0].T)
     explored = tuple(sorted(((basin.guess, fine.T / scale) for fine, basin in on_fine),
                             key=lambda pair: pair[1]))
     logger.info("time-optimal: refining the switching structure on %d intervals", fine)
@@ -219,47 +220,41 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     failures: list[str] = []
     slower = None  # the best motion that lands but is slower than its transcription
     repaired = None  # a slower one repaired to no slower than it, but not certified
-    for attempt in range(2):
-        # Attempt 2 reads the structure off a grid twice as fine, for arcs
-        # the first one blurred. Intervals of <= 0.02 s need one RK4 step each.
-        working = first if attempt == 0 and first is not None else transcribe(
-            body, x0, shifted, u_max=u_work, momentum=p_work, intervals=fine * 2**attempt,
-            warm_start=coarse, substeps=1)
-        structure = detect_structure(working, u_work, ranges=body.joint_ranges)
-        transcription = _in_request_units(working, scale)
-        for working_refined in _refinements(body, x0, shifted, structure, working, u_work,
-                                            p_work, failures):
-            refined = _in_request_units(working_refined, scale)
-            candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
-                                       turns, transcription, coarse_in_request_units)
-            rejected = _rejection(candidate, error, refined)
-            if rejected is not None:
-                failures.append(rejected)
-                continue
-            # A grid can only be slower than the exact answer: a refinement
-            # slower than its own transcription has the wrong structure.
-            within = candidate.T <= transcription.T * (1.0 + 1e-6)
-            check = None  # a plan with piecewise singular rates: computed when asked for
-            if working_refined.singular == "law":
-                candidate, working_refined, check = _repaired(
-                    body, model, candidate, working_refined, u_work, p_work, scale, repairs)
-            if candidate.T <= transcription.T * (1.0 + 1e-6):
-                # A reserve shorter than this one is returned: T comes before
-                # the certificate.
-                if repaired is not None and repaired[0].T < candidate.T * (1.0 - SAME_T):
-                    return _finished(*repaired, start, explored)
-                if within or check.holds:
-                    return _finished(candidate, check, start, explored)
-                # A wrong structure repaired but not certified: the next
-                # reading of the grid may be both, so it is kept in reserve.
-                repaired = (candidate, check)
-                continue
-            if slower is None or candidate.T < slower[0].T:
-                slower = (candidate, check)
-            failures.append(f"the refined motion ({working_refined.singular} on singular arcs, "
-                            f"T = {candidate.T:.9g} s) is slower than its transcription "
-                            f"(T = {transcription.T:.9g} s on {transcription.intervals} "
-                            f"intervals)")
+    structure = detect_structure(working, u_work, ranges=body.joint_ranges)
+    transcription = _in_request_units(working, scale)
+    for working_refined in _refinements(body, x0, shifted, structure, working, u_work,
+                                        p_work, failures):
+        refined = _in_request_units(working_refined, scale)
+        candidate, error = _landed(body, model, refined, x0, shifted, u_max, momentum,
+                                   turns, transcription, coarse_in_request_units)
+        rejected = _rejection(candidate, error, refined)
+        if rejected is not None:
+            failures.append(rejected)
+            continue
+        # A grid can only be slower than the exact answer: a refinement
+        # slower than its own transcription has the wrong structure.
+        within = candidate.T <= transcription.T * (1.0 + 1e-6)
+        check = None  # a plan with piecewise singular rates: computed when asked for
+        if working_refined.singular == "law":
+            candidate, working_refined, check = _repaired(
+                body, model, candidate, working_refined, u_work, p_work, scale, repairs)
+        if candidate.T <= transcription.T * (1.0 + 1e-6):
+            # A reserve shorter than this one is returned: T comes before
+            # the certificate.
+            if repaired is not None and repaired[0].T < candidate.T * (1.0 - SAME_T):
+                return _finished(*repaired, start, explored)
+            if within or check.holds:
+                return _finished(candidate, check, start, explored)
+            # A wrong structure repaired but not certified: the next
+            # refinement may be both, so it is kept in reserve.
+            repaired = (candidate, check)
+            continue
+        if slower is None or candidate.T < slower[0].T:
+            slower = (candidate, check)
+        failures.append(f"the refined motion ({working_refined.singular} on singular arcs, "
+                        f"T = {candidate.T:.9g} s) is slower than its transcription "
+                        f"(T = {transcription.T:.9g} s on {transcription.intervals} "
+                        f"intervals)")
     reserve = _reserve(repaired, slower)
     if reserve is not None:
         return _finished(*reserve, start, explored)
