@@ -95,7 +95,8 @@ def test_a_singular_arc_the_grid_read_as_a_switch_is_inserted_there():
     assert straddled
     assert repaired.pontryagin.holds and repaired.singular_arcs == "law"
     assert repaired.T < as_read.T
-    inserted = re.search(r"then (\d+) singular arcs? inserted at switches",
+    inserted = re.search(r"then (\d+) singular arcs? inserted at (switches|a switch) where "
+                         r"Pontryagin's sign condition failed on both sides",
                          repaired.refinement_status)
     assert inserted and int(inserted.group(1)) >= len({ts for ts, _ in straddled})
     for ts, joint in straddled:  # each straddled switch is now a singular arc of its joint
@@ -297,26 +298,18 @@ def test_an_empty_tuple_of_warm_starts_is_refused_naming_the_field():
     assert info.value.field == "warm_start"
 
 
-def test_the_reserve_returned_is_the_shorter_motion():
-    """Where no reading is both within its grid and certified, the shorter reserve is returned.
 
-    ``_reserve`` chooses between a repaired, uncertified plan (no slower than
-    its transcription) and the fastest plan slower than its transcription;
-    the latter only within SLOWER_TOLERANCE of its transcription.
-    """
-    from types import SimpleNamespace
+def test_a_repair_says_what_it_did():
+    from somersault.planners.time_optimal.pipeline import _singular_repair
 
-    from somersault.planners.time_optimal.pipeline import SLOWER_TOLERANCE, _reserve
-
-    def reserve(T, grid_T):
-        return SimpleNamespace(T=T, transcription=SimpleNamespace(T=grid_T)), "its check"
-
-    repaired = reserve(1.0, 1.0)
-    faster = reserve(0.99, 0.99 * (1 - 0.5 * SLOWER_TOLERANCE))  # slower than its grid
-    assert _reserve(repaired, faster) is faster
-    assert _reserve(repaired, reserve(1.01, 1.01)) is repaired
-    too_slow = reserve(0.99, 0.99 * (1 - 2 * SLOWER_TOLERANCE))
-    assert _reserve(repaired, too_slow) is repaired
-    assert _reserve(None, too_slow) is None
-    assert _reserve(None, faster) is faster and _reserve(repaired, None) is repaired
-    assert _reserve(None, None) is None
+    refined = ([("+", "-"), ("+", "+"), ("-", "+")], [1.0, 1.0, 1.0])
+    what, structure = _singular_repair(with_singular_arcs(*refined, [(0.9, 1)]))
+    assert what == ("1 singular arc inserted at a switch where Pontryagin's sign condition "
+                    "failed on both sides")
+    assert len(structure) == 4
+    what, _ = _singular_repair(with_singular_arcs(*refined, [(0.9, 1), (1.9, 0)]))
+    assert what.startswith("2 singular arcs inserted at switches where")
+    collapsed = ([("+", "-"), ("+", "S"), ("+", "-")], [1.0, 0.5 * COLLAPSED, 1.0])
+    what, structure = _singular_repair(with_singular_arcs(*collapsed, []))
+    assert what == "1 collapsed arc dropped" and [kind for kind, _ in structure] == [("+", "-")]
+    assert _singular_repair(with_singular_arcs(*refined, [])) == (None, None)

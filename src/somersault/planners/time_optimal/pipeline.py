@@ -255,26 +255,14 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
                         f"T = {candidate.T:.9g} s) is slower than its transcription "
                         f"(T = {transcription.T:.9g} s on {transcription.intervals} "
                         f"intervals)")
-    reserve = _reserve(repaired, slower)
-    if reserve is not None:
-        return _finished(*reserve, start, explored)
+    # One transcription: a repaired plan (no slower than it) is shorter than any slower one.
+    if repaired is not None:
+        return _finished(*repaired, start, explored)
+    if slower is not None and slower[0].T <= transcription.T * (1.0 + SLOWER_TOLERANCE):
+        return _finished(*slower, start, explored)
     raise OptimizationError("no refinement of the time-optimal structure "
                             f"{structure_text([k for k, _ in structure])} passed: "
                             + "; ".join(failures))
-
-
-def _reserve(repaired, slower):
-    """The (plan, check) returned when no reading is both within its grid and certified.
-
-    ``repaired``: a plan no slower than its transcription, not certified;
-    ``slower``: the fastest plan slower than its transcription. The shorter
-    of the two, ``slower`` only if it is within :data:`SLOWER_TOLERANCE` of
-    its transcription; None if neither is.
-    """
-    reserves = [pair for pair in (repaired, slower) if pair is not None]
-    reserves = [pair for pair in reserves if pair is repaired
-                or pair[0].T <= pair[0].transcription.T * (1.0 + SLOWER_TOLERANCE)]
-    return min(reserves, key=lambda pair: pair[0].T, default=None)
 
 
 INSERTION_ITERATIONS = 200
@@ -312,7 +300,8 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
         places = [(t * scale, joint) for t, joint, _ in check.sign_violations]
         arcs = (refined.kinds, refined.durations)
         attempts = [_singular_repair(with_singular_arcs(*arcs, places)),
-                    ("an arc of the other bound inserted",
+                    ("an arc of the other bound inserted where Pontryagin's sign condition "
+                     "failed",
                      places and with_arcs_of_the_other_bound(*arcs, places[:1]))]
         for what, structure in attempts:
             kept = _kept(body, model, plan, structure, u_work, p_work, scale) if structure else None
@@ -320,13 +309,11 @@ def _repaired(body, model, plan, refined, u_work, p_work, scale, repairs):
                 break
         else:
             break
-        logger.info("time-optimal: %s where the sign condition fails: T %.2e s shorter",
-                    what, plan.T - kept[0].T)
+        logger.info("time-optimal: %s: T %.2e s shorter", what, plan.T - kept[0].T)
         plan, refined, check = kept
         done.append(what)
         plan = dataclasses.replace(plan, refinement_status=(
-            f"{status}; then {', then '.join(done)} where Pontryagin's sign condition "
-            f"failed, refined: {plan.refinement_status}"))
+            f"{status}; then {', then '.join(done)}, refined: {plan.refinement_status}"))
     return plan, refined, check
 
 
@@ -335,9 +322,13 @@ def _singular_repair(repair):
     if repair is None:
         return None, None
     structure, inserted, dropped = repair
-    what = [f"{count} {noun}{'s' if count > 1 else ''} {verb}"
-            for count, noun, verb in ((inserted, "singular arc", "inserted at switches"),
-                                      (dropped, "collapsed arc", "dropped")) if count]
+    what = []
+    if dropped:
+        what.append(f"{dropped} collapsed arc{'s' if dropped > 1 else ''} dropped")
+    if inserted:
+        what.append(f"{inserted} singular arc{'s' if inserted > 1 else ''} inserted at "
+                    f"{'switches' if inserted > 1 else 'a switch'} where Pontryagin's sign "
+                    f"condition failed on both sides")
     return " and ".join(what), structure
 
 
@@ -450,7 +441,7 @@ fastest goes on to the finer grid."""
 BASINS = 4
 """The most local optima carried onto the fine grid (the fastest first).
 
-Each costs one more fine transcription (0.2 to 1.1 s on the peer
+Each costs one more fine transcription (0.04 to 0.35 s on the peer
 benchmark's long motions)."""
 
 BANG_STARTS = 12
@@ -476,7 +467,7 @@ short (up to 2.4 s with the default 8 intervals) gets no such grid."""
 def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, seed):
     """The basins of a motion too long for its few coarse intervals to tell apart.
 
-    Three multi-starts, each grid finer than the last:
+    Two multi-starts, the second on the finer grid:
 
     1. on three times as many intervals, or more to make them at most
        :data:`COARSE_INTERVAL` long (at most 2000), from the standard starts
@@ -511,8 +502,8 @@ def _long_motion_basins(body, x0, target, coarse, u_max, momentum, intervals, se
     finest = max(answers, key=lambda answer: answer.intervals)
     own = [finest, *finest.others]  # the finest grid's own optima
     if coarse.T <= finest.intervals * MEDIUM_INTERVAL:
-        # A grid of intervals this short already ran from every start: the other
-        # grids' optima are carried onto it, with no more starts.
+        # A grid of intervals this short already ran from every start: the basin
+        # search's optima are carried onto it, with no more starts.
         grid = dict(intervals=finest.intervals, **BASIN_SEARCH)
         starts = [start for start in starts if start.intervals != finest.intervals]
         optima = own
