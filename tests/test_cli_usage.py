@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 from pathlib import Path
 
 import pytest
@@ -287,3 +288,41 @@ def test_a_ctrl_c_a_library_swallowed_still_ends_the_command_with_status_130():
     assert result.returncode == 130, result.stderr
     assert result.stderr.splitlines()[-1] == "somersault: interrupted"
     assert "Traceback" not in result.stderr
+
+
+def test_the_interrupt_watch_reads_no_byte_of_a_pipe_opened_after_it_stops(monkeypatch):
+    """The watching thread, about to read as the command ends, takes no byte of a later pipe.
+
+    Its read end, closed under it, would free the number for the next pipe
+    (a subprocess's stdout in the same process) and the thread would read the
+    first byte off that.
+    """
+    from somersault.cli import interrupts
+
+    reading, resume, threads = threading.Event(), threading.Event(), []
+
+    class Os:  # the module's os, its read held until the command has ended
+        def __getattr__(self, name):
+            return getattr(os, name)
+
+        @staticmethod
+        def read(fd, count):
+            threads.append(threading.current_thread())
+            reading.set()
+            resume.wait(10)
+            return os.read(fd, count)
+
+    monkeypatch.setattr(interrupts, "os", Os())
+    watch = interrupts.watch_interrupts()
+    assert reading.wait(10)
+    watch.stop()
+    later, writer = os.pipe()
+    try:
+        os.write(writer, b"{}")
+        os.close(writer)
+        resume.set()
+        threads[0].join(10)
+        assert not threads[0].is_alive()
+        assert os.read(later, 16) == b"{}"
+    finally:
+        os.close(later)

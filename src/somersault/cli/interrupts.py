@@ -86,18 +86,23 @@ def watch_interrupts() -> Interrupts:
     done = threading.Event()
 
     def wait() -> None:
-        while not done.is_set():
-            try:
+        # The thread closes the read end itself: closed by stop() while this
+        # thread is about to read it, its number could be reused (by a pipe
+        # of the next subprocess) and a byte read off that.
+        try:
+            while not done.is_set():
                 received = os.read(read, 1)
-            except OSError:
-                return
-            if not received:
-                return
-            if received[0] == signal.SIGINT and not done.wait(INTERRUPT_GRACE):
-                # To the process's stderr itself: sys.stderr may be redirected to
-                # catch a solver's messages at this moment.
-                os.write(2, b"somersault: interrupted\n")
-                os._exit(EXIT_INTERRUPTED)
+                if not received:
+                    return
+                if received[0] == signal.SIGINT and not done.wait(INTERRUPT_GRACE):
+                    # To the process's stderr itself: sys.stderr may be redirected to
+                    # catch a solver's messages at this moment.
+                    os.write(2, b"somersault: interrupted\n")
+                    os._exit(EXIT_INTERRUPTED)
+        except OSError:
+            pass
+        finally:
+            os.close(read)
 
     threading.Thread(target=wait, name="somersault interrupt watch", daemon=True).start()
 
@@ -105,8 +110,7 @@ def watch_interrupts() -> Interrupts:
         done.set()
         signal.signal(signal.SIGINT, previous)
         signal.set_wakeup_fd(previous_fd)
-        os.close(write)  # the watching thread's read returns empty and it ends
-        os.close(read)
+        os.close(write)  # the watching thread's read returns empty, and it closes its end
 
     watch._stop = stop
     return watch
