@@ -29,6 +29,18 @@ SHORT_ARC = dict(
     momentum=78.92)
 
 
+# A long motion of the peer benchmark's kind (bench_time_optimal_peer.cases(seed=24),
+# 0.64 turns in 3.2 s): the structure read off the grid breaks the sign condition at the
+# start, and the arc of the other bound inserted there collapses the arc before it.
+AT_THE_START = dict(
+    body=Body(M=61.42013292088816, m1=8.553788905094862, m2=12.011789190431958,
+              l1=0.686658802332935, l2=0.6664225955944095, r=0.23777594178455816,
+              J=0.9530426613559912),
+    x0=(0.3288677006495606, 0.5209448755077792, 1.8112497423150922),
+    target=(0.8204805960944466, -0.7710394499955999, 5.860723471016146),
+    u_max=3.5939961880973934, momentum=6.089955197323075)
+
+
 def _plan(case, **options):
     return plan(case["body"], case["x0"], case["target"], u_max=case["u_max"],
                 momentum=case["momentum"], method="time-optimal", **options)
@@ -313,3 +325,20 @@ def test_a_repair_says_what_it_did():
     what, structure = _singular_repair(with_singular_arcs(*collapsed, []))
     assert what == "1 collapsed arc dropped" and [kind for kind, _ in structure] == [("+", "-")]
     assert _singular_repair(with_singular_arcs(*refined, [])) == (None, None)
+
+
+def test_an_arc_a_repair_collapses_is_dropped_before_the_check():
+    """A collapsed arc keeps its conditions, and the check would count it as two switches."""
+    as_read = _plan(AT_THE_START, repairs=0)
+    assert set(as_read.pontryagin.failures) == {"sign_violation"}
+    t, joint, _ = as_read.pontryagin.sign_violations[0]
+    assert t < 0.01 * as_read.T  # at the start
+    repaired = _plan(AT_THE_START)
+    assert "an arc of the other bound inserted" in repaired.refinement_status
+    assert repaired.pontryagin.holds
+    assert min(arc.duration for arc in repaired.arcs) > COLLAPSED * repaired.T
+    assert repaired.arcs[0].kind[joint] != as_read.arcs[0].kind[joint]  # the other bound first
+    assert repaired.T <= as_read.T * (1 + 1e-9)
+    error = simulate(AT_THE_START["body"], AT_THE_START["x0"], repaired,
+                     momentum=AT_THE_START["momentum"]).final_error
+    assert np.max(np.abs(error)) <= 1e-8

@@ -347,12 +347,24 @@ def _finished(plan, check, start: float, basins):
 def _kept(body, model, plan, structure, u_work, p_work, scale):
     """(plan, refinement, check) of ``structure`` refined, or None if it is not kept.
 
-    Kept if it lands (:func:`_rejection`) and is faster than ``plan`` by more
+    Arcs the refinement collapses (an arc of the other bound inserted near
+    the start can shrink the arc before it to nothing) are dropped and the
+    rest refined again (:func:`~.structure.with_singular_arcs` with no
+    places). Kept if it lands (:func:`_rejection`) and is faster than ``plan`` by more
     than :data:`SAME_T` relative, or no slower than that and certified.
     """
     try:
         working = refine(body, plan.x0, plan.target, structure, u_max=u_work, momentum=p_work,
                          max_iterations=INSERTION_ITERATIONS)
+        # Arcs the refinement collapsed keep their conditions (and the check
+        # counts each as two switches): refined again without them.
+        dropped = with_singular_arcs(working.kinds, working.durations, [])
+        if dropped is not None:
+            try:
+                working = refine(body, plan.x0, plan.target, dropped[0], u_max=u_work,
+                                 momentum=p_work, max_iterations=INSERTION_ITERATIONS)
+            except OptimizationError:
+                pass  # the refinement with them stands
         candidate, error = _landed(body, model, _in_request_units(working, scale), plan.x0,
                                    plan.target, plan.u_max, plan.momentum, plan.turns,
                                    plan.transcription, plan.coarse_transcription)

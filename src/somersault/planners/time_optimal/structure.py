@@ -269,7 +269,8 @@ arc of 1e-4 s moves a joint by 4e-4 rad: a start close to the structure it
 repairs, yet far from the duration bound 0."""
 
 COLLAPSED = 1e-8
-"""Relative to T: an arc the refinement shrank to this length or less is dropped before a repair.
+"""Relative to T: an arc the refinement shrank to this length or less is dropped before a repair
+and after one.
 
 IPOPT keeps a duration at its bound 0 about 1e-11 of T inside it. Such an
 arc is no part of the motion, but its conditions remain: a collapsed
