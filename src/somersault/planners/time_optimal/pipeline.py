@@ -128,9 +128,9 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
         motion refined on the singular-arc law (it is the plan's
         ``pontryagin``); a round costs one or two refinements and checks,
         and runs only where the check fails. On the
-        benchmarks' 51 dives one round certifies 14 of the 16 motions whose
-        structure read off the grid fails the check, and a second certifies
-        none more (benchmarks/README.md): a chattering junction (switches
+        benchmarks' 51 dives the check holds on 34 or 35 (runs differ)
+        without repairs, on 49 after one round, and a second certifies none
+        more (benchmarks/README.md): a chattering junction (switches
         accumulating at a point) asks for ever more, ever shorter arcs.
 
     Raises
