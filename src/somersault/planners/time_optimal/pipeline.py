@@ -222,6 +222,7 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
     repaired = None  # a slower one repaired to no slower than it, but not certified
     structure = detect_structure(working, u_work, ranges=body.joint_ranges)
     transcription = _in_request_units(working, scale)
+    no_slower = transcription.T * (1.0 + 1e-6)  # than the grid, to its solver's tolerance
     for working_refined in _refinements(body, x0, shifted, structure, working, u_work,
                                         p_work, failures):
         refined = _in_request_units(working_refined, scale)
@@ -233,12 +234,12 @@ def plan_time_optimal(body: Body, x0: tuple[float, float, float],
             continue
         # A grid can only be slower than the exact answer: a refinement
         # slower than its own transcription has the wrong structure.
-        within = candidate.T <= transcription.T * (1.0 + 1e-6)
+        within = candidate.T <= no_slower
         check = None  # a plan with piecewise singular rates: computed when asked for
         if working_refined.singular == "law":
             candidate, working_refined, check = _repaired(
                 body, model, candidate, working_refined, u_work, p_work, scale, repairs)
-        if candidate.T <= transcription.T * (1.0 + 1e-6):
+        if candidate.T <= no_slower:
             # A reserve shorter than this one is returned: T comes before
             # the certificate.
             if repaired is not None and repaired[0].T < candidate.T * (1.0 - SAME_T):

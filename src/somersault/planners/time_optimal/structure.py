@@ -278,6 +278,11 @@ singular arc still holds its point on the curve g = 0, which the motion's
 optimum need not meet, and the Pontryagin check then counts it as two switches."""
 
 
+def _arc_at(edges, t: float) -> int:
+    """The index of the arc that holds time ``t`` (s); the last arc's end is its own."""
+    return min(int(np.searchsorted(edges, t, side="right")) - 1, len(edges) - 2)
+
+
 def with_singular_arcs(kinds, durations, places):
     """A refined structure repaired: collapsed arcs dropped, singular arcs inserted.
 
@@ -316,7 +321,7 @@ def with_singular_arcs(kinds, durations, places):
                 and before[1 - j] in "+-")
 
     for t, joint in places:
-        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
+        k = _arc_at(edges, t)
         near = [(abs(edges[s] - t), s) for s in (k, k + 1)
                 if 0 < s < len(kinds) and switch(s, joint)]
         if near:
@@ -349,8 +354,7 @@ def with_arcs_of_the_other_bound(kinds, durations, places):
     edges = np.concatenate([[0.0], np.cumsum(durations)])
     inside = {}
     for t, joint in places:
-        k = min(int(np.searchsorted(edges, t, side="right")) - 1, len(kinds) - 1)
-        inside.setdefault(k, []).append((t, joint))
+        inside.setdefault(_arc_at(edges, t), []).append((t, joint))
     structure = []
     for k, (kind, duration) in enumerate(zip(kinds, durations)):
         t = edges[k]
